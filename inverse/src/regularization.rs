@@ -206,6 +206,9 @@ impl<'a> Evaluator<'a> {
 /// Points where the curve does not move (speed of (log ρ, log η) per unit
 /// log λ below 5 % of its maximum) are not corner candidates: at λ → 0 the
 /// residual reaches its floor, both derivatives vanish and κ is 0/0.
+/// [`LCurve::on_boundary`] (with a warning) when the corner is at either end
+/// of the refined grid or no point bends towards the origin; a corner next
+/// to a stationary stretch inside the grid is not on the boundary.
 pub fn l_curve(problem: &Problem, opts: &LambdaSearch) -> Result<LCurve> {
     opts.check()?;
     let grid = log_grid(opts.lambda_min, opts.lambda_max, opts.points);
@@ -241,23 +244,7 @@ pub fn l_curve(problem: &Problem, opts: &LambdaSearch) -> Result<LCurve> {
         }
         (best, k)
     };
-    let (i0, k0) = corner_of(&pts);
-    // boundary: the maximum of κ is the first or last usable point of the grid
-    let first = (1..k0.len() - 1).find(|&i| k0[i].is_finite()).unwrap_or(1);
-    let last = (1..k0.len() - 1)
-        .rev()
-        .find(|&i| k0[i].is_finite())
-        .unwrap_or(k0.len() - 2);
-    let on_boundary = i0 == first || i0 == last || k0[i0].is_nan() || k0[i0] <= 0.0;
-    if on_boundary {
-        warnings.push(format!(
-            "L-curve corner at the boundary of the usable λ grid: λ = {:.3e}, usable part \
-             [{:.3e}, {:.3e}] of the grid [{:.3e}, {:.3e}] (outside it the curve does not move); \
-             extend the range or check the weights",
-            pts[i0].0, pts[first].0, pts[last].0, opts.lambda_min, opts.lambda_max
-        ));
-    }
-    let mut best = i0;
+    let mut best = corner_of(&pts).0;
     for _ in 0..opts.refinements {
         let (lo, hi) = (pts[best - 1].0, pts[best + 1].0);
         for l in log_grid(lo, hi, 8).into_iter().skip(1).take(6) {
@@ -268,7 +255,27 @@ pub fn l_curve(problem: &Problem, opts: &LambdaSearch) -> Result<LCurve> {
         pts.dedup_by(|a, b| (a.0 / b.0 - 1.0).abs() < 1e-12);
         best = corner_of(&pts).0;
     }
-    let (_, k) = corner_of(&pts);
+    let (best, k) = corner_of(&pts);
+    // boundary: the corner is the first or last interior point of the refined
+    // grid (the curve still bends at λ_min or λ_max, so the maximum of κ may lie
+    // outside the range), or no point of the grid bends the right way. A
+    // corner next to a stationary stretch inside the grid is not flagged:
+    // there the curve does not move, so it has no corner to miss, and
+    // extending the range would not change the choice.
+    let on_boundary = best == 1 || best == pts.len() - 2 || !(k[best] > 0.0);
+    if on_boundary {
+        let first = (1..k.len() - 1).find(|&i| k[i].is_finite()).unwrap_or(1);
+        let last = (1..k.len() - 1)
+            .rev()
+            .find(|&i| k[i].is_finite())
+            .unwrap_or(k.len() - 2);
+        warnings.push(format!(
+            "L-curve corner at the end of the λ grid: λ = {:.3e}, grid [{:.3e}, {:.3e}], usable \
+             part (where the curve moves) [{:.3e}, {:.3e}]; the curvature may peak outside the \
+             grid: extend the range or check the weights",
+            pts[best].0, opts.lambda_min, opts.lambda_max, pts[first].0, pts[last].0
+        ));
+    }
     if pts
         .iter()
         .any(|p| !(p.1.is_finite() && p.2.is_finite()) || p.2 == 0.0)

@@ -60,6 +60,10 @@ pub struct IdentifyArgs {
     /// Also write the discrete problem (Φ, Γ, G, J, weights, y) as JSON.
     #[arg(long)]
     pub export_problem: Option<PathBuf>,
+    /// σ of the dummy zero-displacement pseudo-measurements on every
+    /// displacement (m) and angle (rad) state of the twin (dp and dp-steady), or `none` [default: 0.01].
+    #[arg(long)]
+    pub dummy_std: Option<String>,
 }
 
 /// Runs the command.
@@ -100,6 +104,9 @@ pub fn run(a: IdentifyArgs) -> Result<()> {
     settings.lambda = lambda;
     settings.latency_s = a.latency_s;
     settings.noise_pct = a.noise_pct;
+    if let Some(d) = &a.dummy_std {
+        settings.dummy_std = parse_dummy_std(d)?;
+    }
     let id = identify(&vehicle, &table, dt, &settings)?;
     let out = a.out.clone().unwrap_or_else(|| a.run.clone());
     let lambda_choice = lambda_choice_name(&id, &settings.lambda);
@@ -152,4 +159,17 @@ pub fn run(a: IdentifyArgs) -> Result<()> {
         out.display()
     );
     Ok(())
+}
+
+/// `--dummy-std`: `none` or a finite σ > 0 (m and rad).
+fn parse_dummy_std(s: &str) -> Result<Option<f64>> {
+    if s == "none" {
+        return Ok(None);
+    }
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(Some(v)),
+        _ => bail!(
+            "--dummy-std {s:?}: expected `none` or a finite σ > 0 (m for displacements, rad for angles)"
+        ),
+    }
 }

@@ -99,6 +99,11 @@ impl MethodName {
             MethodName::Gdf => "gdf",
         }
     }
+    /// Whether the method implements dummy displacement measurements
+    /// ([`IdentifySettings::dummy_std`]): `dp` and `dp-steady`.
+    pub fn supports_dummies(self) -> bool {
+        matches!(self, MethodName::Dp | MethodName::DpSteady)
+    }
 }
 
 /// How λ is chosen.
@@ -153,11 +158,25 @@ pub struct IdentifySettings {
     /// λ of the first pass that estimates the damper velocities.
     pub first_pass_lambda: f64,
     /// σ of dummy zero-displacement pseudo-measurements on every displacement
-    /// and angle state (m, rad; `inverse::DummyDisplacements`), or none.
+    /// and angle state (m, rad; `inverse::DummyDisplacements`), or none. They
+    /// are the prior "the vehicle stays on the track" that the free-floating
+    /// twin lacks; used with `dp` and `dp-steady` (the other methods do not
+    /// implement them and run without).
     pub dummy_std: Option<f64>,
     /// The prior on the forces ([`ForcePrior`]).
     pub force_prior: ForcePrior,
 }
+
+/// Default σ of the dummy displacement measurements, m and rad: 10 mm is
+/// about the flange clearance of a wheelset on its track and the largest
+/// lateral track irregularity of the default spectrum; 10 mrad bounds every
+/// body's roll, pitch and yaw on straight track (Naets, Cuadrado & Desmet
+/// 2015, Mech. Syst. Signal Process. 50–51:235–248, choose σ from the
+/// expected displacement amplitude). With it the twin's free-floating
+/// rigid-body modes are observed, the steady Riccati equation is well
+/// conditioned and `dp-steady` and the L-curve take the fast path
+/// (inverse/README.md); the identified forces are unchanged to ±0.0002 in γ.
+pub const DEFAULT_DUMMY_STD: f64 = 0.01;
 
 /// The prior on the identified forces.
 #[derive(Debug, Clone, PartialEq)]
@@ -211,7 +230,7 @@ impl IdentifySettings {
             lambda_window_s: 2.0,
             linearize_dampers: true,
             first_pass_lambda: 1e3,
-            dummy_std: None,
+            dummy_std: Some(DEFAULT_DUMMY_STD),
             force_prior: ForcePrior::White,
         }
     }
@@ -737,7 +756,10 @@ pub fn identify_once(
         weights,
         initial,
     )?;
-    if let Some(sd) = settings.dummy_std {
+    let dummy_std = settings
+        .dummy_std
+        .filter(|_| settings.method.supports_dummies());
+    if let Some(sd) = dummy_std {
         let dd =
             inverse::DummyDisplacements::by_suffix(&disc.state_names, &[("_m", sd), ("_rad", sd)])?;
         base = base.with_dummy_displacements(dd)?;

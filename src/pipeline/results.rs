@@ -199,6 +199,11 @@ pub fn identification_json(
                            "states": id.problem.model.n_states()},
         "deviation_form": "forces identified as deviations from the static wheel loads, outputs as deviations from a level sensor at rest (+g vertical)",
         "initial_state": "free (minimum-norm where unobservable)",
+        "dummy_displacements": id.problem.dummy.as_ref().map(|d| serde_json::json!({
+            "description": "pseudo-measurements x_i = 0 +- std_i on every displacement (m) and angle (rad) state (Naets et al. 2015)",
+            "states": d.states.iter().map(|&i| id.problem.model.state_names[i].clone()).collect::<Vec<_>>(),
+            "std": d.std,
+        })),
         "inputs": id.twin.model.input_names,
         "static_forces_N": id.twin.static_forces,
         "merged_inputs": id.twin.merges,
