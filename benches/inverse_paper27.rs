@@ -1,8 +1,20 @@
 //! Criterion benchmarks of the inverse solvers on the real `paper27` model of
 //! the `crh380a` vehicle (issue 6): `dp`, `dp-steady` and a 30-point L-curve
-//! on 10 s of 2 kHz data (N = 20 000), with the axle-box accelerometers (the
-//! study's high-speed case) and with the full axlebox + bogie + carbody set.
+//! on 10 s of 2 kHz data (N = 20 000).
 //!
+//! **`paper27-closed-loop`** is the problem `railtwin closed-loop` solves on
+//! its embedded default scenario: the simulator's 10 s run with 5 % sensor
+//! noise (seed 1), the axlebox + bogie + carbody accelerometers, the twin
+//! with its statistically linearized dampers, λ1 from the noise, the dummy
+//! displacements of the pipeline's default (10 mm / 10 mrad), at the λ the
+//! pipeline chose; the L-curve scans the pipeline's range [1e-3, 1e7] with 30
+//! points on the whole record (the pipeline itself uses 11 points with
+//! refinement on the central 2 s). The same problem without dummy
+//! displacements is timed once and printed, for comparison.
+//!
+//! The two synthetic sets below, with the axle-box accelerometers (the
+//! study's high-speed case) and with the full axlebox + bogie + carbody set,
+//! exercise the solvers on data of the linear model itself:
 //! The "measured" outputs come from a tiny data generator: the ZOH-sampled
 //! linear model itself, driven from rest by seeded smooth random forces
 //! (white noise through two first-order low-passes at 20 Hz; 10 kN rms for
@@ -30,6 +42,11 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use vehicle_models::nalgebra::{DMatrix, DVector};
 use vehicle_models::{DofSet, SensorGroup, StateSpaceBuilder, builtin};
+
+use railtwin::pipeline::cases::Case;
+use railtwin::pipeline::closed_loop::simulate_with_noise;
+use railtwin::pipeline::identify::{LambdaChoice, MethodName, identify};
+use sim::scenario::Scenario;
 
 /// Sample interval (2 kHz), s.
 const H: f64 = 5e-4;
@@ -247,7 +264,94 @@ fn bench_set(c: &mut Criterion, label: &str, groups: &[SensorGroup], lcurve_benc
     g.finish();
 }
 
+/// The closed loop's default problem (module doc): (problem at factor 1, λ).
+fn closed_loop_problem() -> (Problem, f64) {
+    let dir = std::env::temp_dir();
+    let run = simulate_with_noise(&Scenario::default_scenario(), 5.0, 1, &dir)
+        .expect("the default scenario runs");
+    let case = Case::Default {
+        dofs: DofSet::Paper27,
+        sensors: "axlebox,bogie,carbody".into(),
+        method: MethodName::Dp,
+    };
+    let mut id_settings = case.identify_settings();
+    id_settings.sigma = false;
+    let id = identify(&run.vehicle, &run.noisy, run.dt, &id_settings).expect("identifies");
+    assert!(matches!(id_settings.lambda, LambdaChoice::Auto));
+    (id.problem.with_lambda_factor(1.0 / id.lambda), id.lambda)
+}
+
+/// Benchmarks of the closed loop's default problem (module doc).
+fn bench_closed_loop(c: &mut Criterion) {
+    let (base, lambda) = closed_loop_problem();
+    let pr = base.with_lambda_factor(lambda);
+    let lc_search = LambdaSearch {
+        points: 30,
+        refinements: 0,
+        ..LambdaSearch::new(1e-3, 1e7)
+    };
+    let label = "paper27-closed-loop";
+    let (steady, _) = cpu_timed(|| solve(&pr, &SolveOptions::new(Method::dp_steady())).unwrap());
+    let (_, cpu_steady10) = cpu_timed(|| {
+        for _ in 0..10 {
+            solve(&pr, &SolveOptions::new(Method::dp_steady())).unwrap();
+        }
+    });
+    let (exact, cpu_dp) = cpu_timed(|| solve(&pr, &SolveOptions::new(Method::Dp)).unwrap());
+    let (lc, cpu_lc) = cpu_timed(|| l_curve(&base, &lc_search).unwrap());
+    let df = (&steady.forces - &exact.forces).amax() / exact.forces.amax();
+    dump_problem(label, &pr);
+    dump_forces(label, "dp", &exact.forces);
+    dump_forces(label, "dp-steady", &steady.forces);
+    eprintln!(
+        "{label}: n = {}, m = {}, p = {}, N = {}, {} dummy displacements; pipeline λ = {lambda:.3e}; \
+         dp-steady exact tail {} steps, max |f_steady − f_dp| / max |f_dp| = {df:.2e}; \
+         thread CPU time dp {cpu_dp:.2?} s, dp-steady {:.3?} s (mean of 10), \
+         30-point L-curve {cpu_lc:.2?} s (corner λ = {:.3e}, boundary: {})",
+        pr.model.n_states(),
+        pr.model.n_inputs(),
+        pr.model.n_outputs(),
+        pr.n_steps(),
+        pr.dummy.as_ref().map_or(0, |d| d.states.len()),
+        steady.exact_tail_steps.unwrap_or(0),
+        cpu_steady10.map(|t| t / 10.0),
+        lc.corner,
+        lc.on_boundary,
+    );
+    // for comparison: the same problem without the dummy displacements
+    let mut bare = pr.clone();
+    bare.dummy = None;
+    let (bs, cpu_bs) = cpu_timed(|| solve(&bare, &SolveOptions::new(Method::dp_steady())).unwrap());
+    let (be, cpu_be) = cpu_timed(|| solve(&bare, &SolveOptions::new(Method::Dp)).unwrap());
+    eprintln!(
+        "{label} without dummies: dp {cpu_be:.2?} s, dp-steady {cpu_bs:.2?} s (exact tail {} steps, \
+         max |f_steady − f_dp| / max |f_dp| = {:.2e}); max |f − f_with_dummies| / max |f| = {:.2e}",
+        bs.exact_tail_steps.unwrap_or(0),
+        (&bs.forces - &be.forces).amax() / be.forces.amax(),
+        (&be.forces - &exact.forces).amax() / be.forces.amax(),
+    );
+    if std::env::var_os("INVERSE_BENCH_PRINT_ONLY").is_some() {
+        return;
+    }
+    let mut g = c.benchmark_group(label);
+    g.sample_size(10);
+    g.bench_function("dp", |b| {
+        b.iter(|| solve(&pr, &SolveOptions::new(Method::Dp)).unwrap())
+    });
+    g.bench_function("dp-steady", |b| {
+        b.iter(|| solve(&pr, &SolveOptions::new(Method::dp_steady())).unwrap())
+    });
+    g.bench_function("lcurve-30", |b| {
+        b.iter(|| l_curve(&base, &lc_search).unwrap())
+    });
+    g.finish();
+}
+
 fn benches(c: &mut Criterion) {
+    bench_closed_loop(c);
+    if std::env::var_os("INVERSE_BENCH_CLOSED_LOOP_ONLY").is_some() {
+        return;
+    }
     bench_set(c, "paper27-axlebox", &[SensorGroup::Axlebox], false);
     bench_set(
         c,

@@ -244,3 +244,57 @@ fn an_unidentifiable_sensor_set_is_refused_with_the_inputs_named() {
         &["--sensors item \"roof\""],
     );
 }
+
+/// Dummy displacements are on by default for dp (recorded in summary.json),
+/// `--dummy-std none` removes them, `akf` runs without them (it does not
+/// implement them) and a σ that is not a finite positive number is refused.
+#[test]
+fn dummy_displacements_default_option_and_methods_without_them() {
+    let run = scratch("dummy");
+    let read = |out: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+    };
+    let r = run.to_str().unwrap();
+    let cases: [(&str, &[&str], bool); 4] = [
+        ("dp-default", &[], true),
+        ("dp-none", &["--dummy-std", "none"], false),
+        ("dp-5mm", &["--dummy-std", "0.005"], true),
+        ("akf", &["--method", "akf"], false),
+    ];
+    for (name, extra, with) in cases {
+        let out = run.join(name);
+        let o = railtwin(&identify_args(r, out.to_str().unwrap(), extra));
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let d = &read(&out)["identification"]["dummy_displacements"];
+        assert_eq!(!d.is_null(), with, "{name}: {d}");
+        if with {
+            let std = d["std"].as_array().unwrap();
+            let want = if name == "dp-5mm" { 0.005 } else { 0.01 };
+            assert!(
+                !std.is_empty() && std.iter().all(|v| v.as_f64() == Some(want)),
+                "{d}"
+            );
+            let states: Vec<&str> = d["states"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_str().unwrap())
+                .collect();
+            assert!(
+                states.contains(&"ws1_y_m") && states.contains(&"cb_roll_rad"),
+                "{states:?}"
+            );
+            assert!(
+                states
+                    .iter()
+                    .all(|s| s.ends_with("_m") || s.ends_with("_rad")),
+                "{states:?}"
+            );
+        }
+    }
+    for bad in ["0", "-0.01", "nan", "ten"] {
+        let out = run.join("bad");
+        let args = identify_args(r, out.to_str().unwrap(), &["--dummy-std", bad]);
+        assert_fails(&args, &out, &["--dummy-std", "finite σ > 0"]);
+    }
+}

@@ -94,6 +94,33 @@ fn summary_records_the_l_curve_window() {
     );
 }
 
+/// The default problem carries the dummy displacements (every displacement
+/// and angle of the free-floating twin, 10 mm / 10 mrad), the summary lists
+/// them, and with them the L-curve has an interior corner and no warning.
+#[test]
+fn default_problem_has_dummy_displacements_and_an_interior_corner() {
+    let s = shared();
+    let d = s.id.problem.dummy.as_ref().expect("dummy displacements");
+    let names = &s.id.problem.model.state_names;
+    let picked: Vec<&str> = d.states.iter().map(|&i| names[i].as_str()).collect();
+    let expected: Vec<&str> = names
+        .iter()
+        .filter(|n| n.ends_with("_m") || n.ends_with("_rad"))
+        .map(String::as_str)
+        .collect();
+    assert_eq!(picked, expected);
+    assert!(picked.contains(&"ws1_y_m") && picked.contains(&"cb_yaw_rad"));
+    assert!(d.std.iter().all(|&v| v == 0.01), "{:?}", d.std);
+    let lc = s.id.lcurve.as_ref().expect("L-curve");
+    assert!(!lc.on_boundary, "{:?}", lc.warnings);
+    assert!(s.id.warnings.is_empty(), "{:?}", s.id.warnings);
+    let j = railtwin::pipeline::results::identification_json(&s.id, "dp", "l-curve");
+    assert_eq!(
+        j["dummy_displacements"]["states"].as_array().map(Vec::len),
+        Some(picked.len())
+    );
+}
+
 #[test]
 fn identified_forces_beat_the_thresholds_and_the_study() {
     let s = shared();

@@ -4,9 +4,12 @@
 //!   `f_{n+1} = f_n + η_n`, `η ~ N(0, Q_f)`, `Q_f = λd⁻¹`, and measurement noise
 //!   `λ1⁻¹` (Lourens, Reynders, De Roeck, Degrande & Lombaert 2012, MSSP
 //!   27:446–460), followed by the Rauch–Tung–Striebel smoother (Rauch, Tung &
-//!   Striebel 1965, AIAA J. 3(8):1445–1450). Its posterior is the first-order
-//!   Tikhonov cost with `f_0 = 0`, i.e. it equals `dp` with λ2 = 0 and the
-//!   same λd (REFERENCE-inverse §1.7). λ2 is ignored. Memory O(N (n+m)²).
+//!   Striebel 1965, AIAA J. 3(8):1445–1450), evaluated in the modified
+//!   Bryson–Frazier form (Bierman 1977), which needs no inverse of the
+//!   predicted covariance. Its posterior is the first-order Tikhonov cost with
+//!   `f_0 = 0` for a given x_1 and `f_0` free (diffuse, [`DIFFUSE_FORCE_FACTOR`])
+//!   for a free x_1, i.e. it equals `dp` with λ2 = 0 and the same λd
+//!   (REFERENCE-inverse §1.7). λ2 is ignored. Memory O(N (n+m)²).
 //! * `gdf` — the Gillijns–De Moor unbiased minimum-variance joint input–state
 //!   filter with direct feedthrough (Gillijns & De Moor 2007, Automatica
 //!   43(5):934–937; equations as in REFERENCE-inverse §2.1): causal, no force
@@ -26,6 +29,16 @@ use crate::lq::{CostTerms, Lq, Z1};
 use crate::matmul::{gemm, mat, mat_mut};
 use crate::problem::{InitialState, Problem};
 use crate::solver::{Method, Solution, SolveOptions, assemble};
+
+/// Variance of the prior on f_0 of `akf` with a free initial state, as a
+/// multiple of the largest random-walk variance: the large-κ approximation of
+/// a diffuse prior (Harvey 1989, "Forecasting, Structural Time Series Models
+/// and the Kalman Filter", §3.3.4), so that `akf` solves the DP cost with f_0
+/// free. The forces then approach those of `dp` as 1/κ until rounding takes
+/// over: on the crh380a `paper27` twin (1 s, 5 % noise) max |Δf|/max |f| =
+/// 1.7e-3, 2.0e-5, 2.7e-5 at κ = 1e8, 1e10, 1e12 (tests/peer_methods.rs); with
+/// a given x_1 (f_0 = 0, no approximation) 1.2e-9.
+const DIFFUSE_FORCE_FACTOR: f64 = 1e10;
 
 /// Plain (x-part) matrices of the scaled model.
 struct Plain {
@@ -163,10 +176,19 @@ pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Resu
     let mut pp = DMatrix::zeros(na, na);
     pp.view_mut((0, 0), (nx, nx)).copy_from(&p0x);
     pp.view_mut((nx, nx), (m, m)).copy_from(&qf); // f_1 = f_0 + η, f_0 = 0
+    if matches!(lq.z1, Z1::Free { .. }) {
+        // with a free x_1 the DP cost leaves f_0 free (no first difference at
+        // n = 1): a diffuse prior on f_0, approximated by a large variance
+        let kappa = DIFFUSE_FORCE_FACTOR * (0..m).map(|i| qf[(i, i)]).fold(0.0, f64::max);
+        for i in 0..m {
+            pp[(nx + i, nx + i)] += kappa;
+        }
+    }
     let p = lq.p;
-    // filtered means (column n) and covariances (block column n), N (n+m)² memory
-    let mut af = DMatrix::zeros(na, nn);
-    let mut pf = DMatrix::zeros(na, na * nn);
+    // predicted means a⁻_n (column n) and covariances P⁻_n (block column n),
+    // N (n+m)² memory, for the smoother
+    let mut apr = DMatrix::zeros(na, nn);
+    let mut ppr = DMatrix::zeros(na, na * nn);
     let mut hp = DMatrix::zeros(p, na); // H P
     let mut s = DMatrix::zeros(p, p); // innovation covariance, factorized in place
     let mut kt = DMatrix::zeros(p, na); // Kᵀ = S⁻¹ H P
@@ -177,6 +199,8 @@ pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Resu
     let mut t1 = DMatrix::zeros(na, na);
     let mut ktr = DMatrix::zeros(na, p); // K Rv
     for n in 0..nn {
+        apr.column_mut(n).copy_from(&a);
+        ppr.view_mut((0, n * na), (na, na)).copy_from(&pp);
         gemm(mat_mut(&mut hp), 1.0, mat(&hm), mat(&pp), false);
         s.copy_from(&rv);
         gemm(mat_mut(&mut s), 1.0, mat(&hp), mat(&hm).transpose(), true);
@@ -196,6 +220,7 @@ pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Resu
         }
         tmp_a.gemv_tr(1.0, &kt, &innov, 0.0);
         a += &tmp_a;
+        // Joseph form (I − KH) P (I − KH)ᵀ + K R Kᵀ
         ikh.fill_with_identity();
         gemm(
             mat_mut(&mut ikh),
@@ -220,8 +245,6 @@ pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Resu
             false,
         );
         gemm(mat_mut(&mut pp), 1.0, mat(&ktr), mat(&kt), true);
-        af.column_mut(n).copy_from(&a);
-        pf.view_mut((0, n * na), (na, na)).copy_from(&pp);
         tmp_a.gemv(1.0, &fm, &a, 0.0);
         a.copy_from(&tmp_a);
         gemm(mat_mut(&mut t1), 1.0, mat(&fm), mat(&pp), false);
@@ -229,78 +252,106 @@ pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Resu
         pp += &qa;
         symmetrize(&mut pp);
     }
-    // RTS
+    // Smoother in the modified Bryson–Frazier form (Bierman 1977, "Factorization
+    // Methods for Discrete Sequential Estimation", §X; the RTS posterior without
+    // inverting P⁻): with the adjoint λ̃_n, Λ̃_n (zero after the last step),
+    //   λ̂_n = −Hᵀ S_n⁻¹ ν_n + L_nᵀ λ̃_n,   Λ̂_n = Hᵀ S_n⁻¹ H + L_nᵀ Λ̃_n L_n,
+    //   L_n = I − K_n H,   a_n|N = a⁻_n − P⁻_n λ̂_n,   P_n|N = P⁻_n − P⁻_n Λ̂_n P⁻_n,
+    //   λ̃_{n−1} = Fᵀ λ̂_n,   Λ̃_{n−1} = Fᵀ Λ̂_n F.
+    // The RTS form's gain P_n Fᵀ (P⁻_{n+1})⁻¹ needs P⁻ invertible, which a
+    // model without process noise on x and with (nearly) undamped rigid-body
+    // modes does not give: on the crh380a paper27 twin it diverged to 1e194.
     let mut xs = DMatrix::zeros(nx, nn);
     let mut fs = DMatrix::zeros(m, nn);
     let mut sig = DMatrix::zeros(m, nn);
-    let mut as_ = af.column(nn - 1).into_owned();
-    let mut ps = pf.view((0, (nn - 1) * na), (na, na)).into_owned();
-    let mut ppred = DMatrix::zeros(na, na);
-    let mut apred = DVector::zeros(na);
-    let mut chol_buf = DMatrix::zeros(na, na);
-    let mut pinv = DMatrix::zeros(na, na);
-    let mut cg = DMatrix::zeros(na, na);
-    let mut t3 = DMatrix::zeros(na, na);
-    let mut da = DVector::zeros(na);
+    let mut lt = DVector::zeros(na); // λ̃
+    let mut lbig = DMatrix::zeros(na, na); // Λ̃
+    let mut lh = DVector::zeros(na); // λ̂
+    let mut lhat = DMatrix::zeros(na, na); // Λ̂
+    let mut sih = DMatrix::zeros(p, na); // S⁻¹ H
+    let mut sinv_nu = DVector::zeros(p);
+    let mut t2 = DMatrix::zeros(na, na);
+    let mut pf_blk = DMatrix::zeros(m, na); // (P⁻ Λ̂)_{f,:}
     for n in (0..nn).rev() {
-        if n < nn - 1 {
-            let pfn = pf.view((0, n * na), (na, na));
-            gemm(mat_mut(&mut t1), 1.0, mat(&fm), mat(&pfn), false);
-            gemm(
-                mat_mut(&mut ppred),
-                1.0,
-                mat(&t1),
-                mat(&fm).transpose(),
-                false,
-            );
-            ppred += &qa;
-            apred.gemv(1.0, &fm, &af.column(n), 0.0);
-            // C = P_n Fᵀ P⁻_{n+1}⁺  (P⁻ may be singular at the start when x_1 is given)
-            chol_buf.copy_from(&ppred);
-            // P⁻ is singular to working precision in the first steps of a given
-            // x_1, and whether its Cholesky factorization then fails or passes
-            // with a pivot at rounding level depends on the product kernel's
-            // rounding: treat a pivot whose square is below 1e-14 of its
-            // diagonal entry (the fraction of that variance not explained by
-            // the preceding states) as singular
-            let pd = chol_inverse_into(&mut chol_buf, &mut pinv).is_some()
-                && (0..na).all(|i| chol_buf[(i, i)] * chol_buf[(i, i)] > 1e-14 * ppred[(i, i)]);
-            if !pd {
-                // pseudo-inverse by eigen-decomposition (allocates; only while
-                // P⁻ is singular, i.e. the first steps of a given x_1)
-                pinv = crate::lq::psd_pinv(&ppred);
-                chol_buf = DMatrix::zeros(na, na);
-            }
-            gemm(
-                mat_mut(&mut t3),
-                1.0,
-                mat(&pfn),
-                mat(&fm).transpose(),
-                false,
-            );
-            gemm(mat_mut(&mut cg), 1.0, mat(&t3), mat(&pinv), false);
-            for i in 0..na {
-                da[i] = as_[i] - apred[i];
-            }
-            tmp_a.gemv(1.0, &cg, &da, 0.0);
-            for i in 0..na {
-                as_[i] = af[(i, n)] + tmp_a[i];
-            }
-            // ps − ppred into ppred, then P_n + C (ps − ppred) Cᵀ
-            for j in 0..na {
-                for i in 0..na {
-                    ppred[(i, j)] = ps[(i, j)] - ppred[(i, j)];
+        let pm = ppr.view((0, n * na), (na, na));
+        // S, K from the stored prediction (as in the forward pass)
+        gemm(mat_mut(&mut hp), 1.0, mat(&hm), mat(&pm), false);
+        s.copy_from(&rv);
+        gemm(mat_mut(&mut s), 1.0, mat(&hp), mat(&hm).transpose(), true);
+        let sch =
+            Cholesky::new(std::mem::replace(&mut s, DMatrix::zeros(0, 0))).ok_or_else(|| {
+                InverseError::NotPositiveDefinite {
+                    what: "akf innovation covariance".into(),
+                    at: format!(" at step {n} (smoother)"),
                 }
-            }
-            gemm(mat_mut(&mut t3), 1.0, mat(&cg), mat(&ppred), false);
-            ps.copy_from(&pfn);
-            gemm(mat_mut(&mut ps), 1.0, mat(&t3), mat(&cg).transpose(), true);
+            })?;
+        kt.copy_from(&hp);
+        sch.solve_mut(&mut kt); // Kᵀ = S⁻¹ H P⁻
+        sih.copy_from(&hm);
+        sch.solve_mut(&mut sih); // S⁻¹ H
+        ha.gemv(1.0, &hm, &apr.column(n), 0.0);
+        for i in 0..p {
+            innov[i] = lq.y[(i, n)] - ha[i];
         }
-        xs.column_mut(n).copy_from(&as_.rows(0, nx));
-        fs.column_mut(n).copy_from(&as_.rows(nx, m));
+        sinv_nu.copy_from(&innov);
+        sch.solve_mut(&mut sinv_nu);
+        s = sch.unpack_dirty();
+        // L = I − K H
+        ikh.fill_with_identity();
+        gemm(
+            mat_mut(&mut ikh),
+            -1.0,
+            mat(&kt).transpose(),
+            mat(&hm),
+            true,
+        );
+        // λ̂ = −Hᵀ S⁻¹ ν + Lᵀ λ̃
+        lh.gemv_tr(1.0, &ikh, &lt, 0.0);
+        lh.gemv_tr(-1.0, &hm, &sinv_nu, 1.0);
+        // Λ̂ = Hᵀ S⁻¹ H + Lᵀ Λ̃ L
+        gemm(
+            mat_mut(&mut lhat),
+            1.0,
+            mat(&hm).transpose(),
+            mat(&sih),
+            false,
+        );
+        gemm(mat_mut(&mut t1), 1.0, mat(&lbig), mat(&ikh), false);
+        gemm(
+            mat_mut(&mut lhat),
+            1.0,
+            mat(&ikh).transpose(),
+            mat(&t1),
+            true,
+        );
+        symmetrize(&mut lhat);
+        // a_n|N = a⁻ − P⁻ λ̂
+        tmp_a.copy_from(&apr.column(n));
+        tmp_a.gemv(-1.0, &pm, &lh, 1.0);
+        xs.column_mut(n).copy_from(&tmp_a.rows(0, nx));
+        fs.column_mut(n).copy_from(&tmp_a.rows(nx, m));
+        // σ of f: diag of P⁻ − P⁻ Λ̂ P⁻ on the force block
+        gemm(
+            mat_mut(&mut pf_blk),
+            1.0,
+            mat(&pm.rows(nx, m)),
+            mat(&lhat),
+            false,
+        );
         for i in 0..m {
-            sig[(i, n)] = ps[(nx + i, nx + i)].max(0.0).sqrt();
+            let corr = pf_blk.row(i).dot(&pm.row(nx + i));
+            sig[(i, n)] = (pm[(nx + i, nx + i)] - corr).max(0.0).sqrt();
         }
+        // adjoint one step back: λ̃ = Fᵀ λ̂, Λ̃ = Fᵀ Λ̂ F
+        lt.gemv_tr(1.0, &fm, &lh, 0.0);
+        gemm(mat_mut(&mut t2), 1.0, mat(&lhat), mat(&fm), false);
+        gemm(
+            mat_mut(&mut lbig),
+            1.0,
+            mat(&fm).transpose(),
+            mat(&t2),
+            false,
+        );
     }
     let prior = match &problem.initial {
         InitialState::Given(_) => 0.0,

@@ -205,3 +205,39 @@ fn l_curve_points_equal_independent_dp_solves() {
         assert!(worst < 1e-9, "{label}: {worst:e}");
     }
 }
+
+#[test]
+fn corner_next_to_a_stationary_stretch_is_not_on_the_boundary() {
+    // two accelerometers, one force seen through feedthrough, x0 given: as
+    // λ → 0 the forces tend to the (finite) least-squares solution and the
+    // residual to its floor, so the low end of a wide grid does not move. The
+    // corner sits where the curve starts to move, inside the grid: extending
+    // the range would not change it, so it is not "on the boundary".
+    let (pr, f) = noisy(2e6, true, &[0, 1], 1500, 0.05, 3);
+    let lc = l_curve(&pr, &LambdaSearch::new(1e-24, 1e-2)).unwrap();
+    let i = lc
+        .points
+        .iter()
+        .position(|p| p.lambda == lc.corner)
+        .unwrap();
+    for p in &lc.points {
+        eprintln!(
+            "λ {:.3e} ρ {:.6e} η {:.6e} κ {:.3}",
+            p.lambda, p.residual_norm, p.solution_norm, p.curvature
+        );
+    }
+    let stationary_below = lc.points[1..i]
+        .iter()
+        .filter(|p| p.curvature.is_nan())
+        .count();
+    assert!(
+        stationary_below >= 3,
+        "expected a stationary stretch below the corner: {stationary_below} points"
+    );
+    assert!(!lc.on_boundary, "{:?}", lc.warnings);
+    assert!(lc.warnings.is_empty(), "{:?}", lc.warnings);
+    // and the corner is still a good λ (the 1.5 criterion of the tests above)
+    let (_, eb) = best_by_scan(&pr, &f, 1e-24, 1e-2);
+    let el = err_at(&pr, &f, lc.corner);
+    assert!(el <= 1.5 * eb, "L-curve {el} vs best {eb}");
+}

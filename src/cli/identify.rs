@@ -62,7 +62,7 @@ pub struct IdentifyArgs {
     pub export_problem: Option<PathBuf>,
     /// σ of the dummy zero-displacement pseudo-measurements on every
     /// displacement (m) and angle (rad) state of the twin (dp and dp-steady), or `none` [default: 0.01].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub dummy_std: Option<String>,
 }
 

@@ -99,6 +99,16 @@ impl MethodName {
             MethodName::Gdf => "gdf",
         }
     }
+    /// Whether the method is a filter that starts from a proper Gaussian prior
+    /// on the initial state ([`initial_state_prior`]): `akf`, `gdf`,
+    /// `fixed-lag`. `dp` and `dp-steady` estimate a free x0 (minimum-norm
+    /// where unobservable).
+    pub fn needs_initial_prior(self) -> bool {
+        matches!(
+            self,
+            MethodName::Akf | MethodName::Gdf | MethodName::FixedLag
+        )
+    }
     /// Whether the method implements dummy displacement measurements
     /// ([`IdentifySettings::dummy_std`]): `dp` and `dp-steady`.
     pub fn supports_dummies(self) -> bool {
@@ -177,6 +187,43 @@ pub struct IdentifySettings {
 /// conditioned and `dp-steady` and the L-curve take the fast path
 /// (inverse/README.md); the identified forces are unchanged to ±0.0002 in γ.
 pub const DEFAULT_DUMMY_STD: f64 = 0.01;
+
+/// Standard deviation of the initial-state prior of the filter methods
+/// ([`MethodName::needs_initial_prior`]) for displacements and angles, m and
+/// rad: the same bound as the dummy displacements ([`DEFAULT_DUMMY_STD`]).
+pub const INITIAL_DISPLACEMENT_STD: f64 = DEFAULT_DUMMY_STD;
+
+/// Standard deviation of the initial-state prior for velocities and angular
+/// rates, m/s and rad/s: about five times the largest velocity std of the
+/// default run (axle boxes ≈ 0.02 m/s), so the prior is proper but barely
+/// informative.
+pub const INITIAL_RATE_STD: f64 = 0.1;
+
+/// The proper Gaussian prior x0 ~ N(0, diag σ²) on the deviation state
+/// (the vehicle starts near its static equilibrium on the nominal track):
+/// σ = [`INITIAL_DISPLACEMENT_STD`] for states named `…_m`/`…_rad`,
+/// [`INITIAL_RATE_STD`] for `…_mps`/`…_radps`. A state with another unit is
+/// an error naming it.
+pub fn initial_state_prior(state_names: &[String]) -> Result<InitialState> {
+    let n = state_names.len();
+    let mut information = DMatrix::zeros(n, n);
+    for (i, name) in state_names.iter().enumerate() {
+        let sd = if name.ends_with("_mps") || name.ends_with("_radps") {
+            INITIAL_RATE_STD
+        } else if name.ends_with("_m") || name.ends_with("_rad") {
+            INITIAL_DISPLACEMENT_STD
+        } else {
+            bail!(
+                "state `{name}`: no initial-state prior for its unit (expected a name ending in _m, _rad, _mps or _radps)"
+            );
+        };
+        information[(i, i)] = 1.0 / (sd * sd);
+    }
+    Ok(InitialState::Free {
+        mean: DVector::zeros(n),
+        information,
+    })
+}
 
 /// The prior on the identified forces.
 #[derive(Debug, Clone, PartialEq)]
@@ -745,9 +792,13 @@ pub fn identify_once(
         weights.lambda2 = DMatrix::zeros(m, m);
     }
     let n = disc.n_states();
-    let initial = InitialState::Free {
-        mean: DVector::zeros(n),
-        information: DMatrix::zeros(n, n),
+    let initial = if settings.method.needs_initial_prior() {
+        initial_state_prior(&disc.state_names)?
+    } else {
+        InitialState::Free {
+            mean: DVector::zeros(n),
+            information: DMatrix::zeros(n, n),
+        }
     };
     let mut base = Problem::new(
         disc.clone(),
