@@ -62,13 +62,20 @@ fn akf_equals_first_order_dp_on_the_twin() {
         let scale = dp.forces.amax();
         let diff = (&akf.forces - &dp.forces).amax() / scale;
         eprintln!(
-            "x0 given {given}: akf vs first-order dp: max |Δf| / max |f| = {diff:.2e}, max |f| = {scale:.3e} N"
+            "x0 given {given}: akf vs first-order dp: max |Δf| / max |f| = {diff:.2e}, max |f| = {scale:.3e} N; cost akf {:.6} dp {:.6}",
+            akf.cost.total, dp.cost.total
         );
         assert!(scale.is_finite() && scale < 1e6, "max |f| = {scale}");
-        // given x0: the same cost exactly; free x0: akf approximates dp's free
-        // f_0 by a diffuse prior of variance κ = 1e10 × the random-walk
-        // variance (kalman.rs), whose error ~1/κ meets rounding near 2e-5
+        // the same cost in both cases (free x0: f_0 free, the first update of
+        // akf in information form). Given x0: 1.2e-9. Free x0: 4.4e-5, and
+        // dp's cost is the lower one (93969.205 vs 93969.430): the covariance
+        // form keeps the prior's 10 mm variance on the barely observed
+        // rigid-body directions next to variances 1e-10 smaller, and loses
+        // digits there
         let tol = if given { 1e-7 } else { 1e-4 };
+        if !given {
+            assert!(dp.cost.total <= akf.cost.total * (1.0 + 1e-12));
+        }
         assert!(
             diff < tol,
             "x0 given {given}: akf vs first-order dp: {diff:e}"

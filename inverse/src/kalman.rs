@@ -7,7 +7,8 @@
 //!   Striebel 1965, AIAA J. 3(8):1445–1450), evaluated in the modified
 //!   Bryson–Frazier form (Bierman 1977), which needs no inverse of the
 //!   predicted covariance. Its posterior is the first-order Tikhonov cost with
-//!   `f_0 = 0` for a given x_1 and `f_0` free (diffuse, [`DIFFUSE_FORCE_FACTOR`])
+//!   `f_0 = 0` for a given x_1 and `f_0` free (diffuse: the first update in
+//!   information form, `first_update_information`)
 //!   for a free x_1, i.e. it equals `dp` with λ2 = 0 and the same λd
 //!   (REFERENCE-inverse §1.7). λ2 is ignored. Memory O(N (n+m)²).
 //! * `gdf` — the Gillijns–De Moor unbiased minimum-variance joint input–state
@@ -30,15 +31,13 @@ use crate::matmul::{gemm, mat, mat_mut};
 use crate::problem::{InitialState, Problem};
 use crate::solver::{Method, Solution, SolveOptions, assemble};
 
-/// Variance of the prior on f_0 of `akf` with a free initial state, as a
-/// multiple of the largest random-walk variance: the large-κ approximation of
-/// a diffuse prior (Harvey 1989, "Forecasting, Structural Time Series Models
-/// and the Kalman Filter", §3.3.4), so that `akf` solves the DP cost with f_0
-/// free. The forces then approach those of `dp` as 1/κ until rounding takes
-/// over: on the crh380a `paper27` twin (1 s, 5 % noise) max |Δf|/max |f| =
-/// 1.7e-3, 2.0e-5, 2.7e-5 at κ = 1e8, 1e10, 1e12 (tests/peer_methods.rs); with
-/// a given x_1 (f_0 = 0, no approximation) 1.2e-9.
-const DIFFUSE_FORCE_FACTOR: f64 = 1e10;
+/// Variance of f_1, in the solver's scaled units (a unit scaled force moves
+/// the whitened outputs by O(1) through its first Markov parameter,
+/// `discretize::auto_scaling`), that [`first_update_information`] falls back
+/// to when the first sample does not determine the forces: the large-κ
+/// approximation of a diffuse prior (Harvey 1989, "Forecasting, Structural
+/// Time Series Models and the Kalman Filter", §3.3.4).
+const DIFFUSE_FORCE_VARIANCE: f64 = 1e8;
 
 /// Plain (x-part) matrices of the scaled model.
 struct Plain {
@@ -146,6 +145,49 @@ fn initial_x(lq: &Lq, what: &str) -> Result<(DVector<f64>, DMatrix<f64>)> {
     }
 }
 
+/// The first measurement update of `akf` for a free x_1 with prior
+/// information `info` (on x) about `mean`, and a diffuse f_1 (zero
+/// information), in information form: `Y = diag(info, 0) + Hᵀλ1H`,
+/// `a_1|1 = Y⁻¹ (diag(info, 0)·[mean; 0] + Hᵀλ1 y_1)`, `P_1|1 = Y⁻¹` — exact,
+/// with no large-variance approximation of the diffuse prior. Y is positive
+/// definite when the first sample determines f_1 (feedthrough of rank m);
+/// otherwise f_1 gets the information 1/[`DIFFUSE_FORCE_VARIANCE`] (the
+/// large-κ approximation, Harvey 1989 §3.3.4).
+fn first_update_information(
+    lq: &Lq,
+    hm: &DMatrix<f64>,
+    mean: &DVector<f64>,
+    info: &DMatrix<f64>,
+) -> Result<(DVector<f64>, DMatrix<f64>)> {
+    let (nx, m) = (lq.nx, lq.m);
+    let na = nx + m;
+    let mut y = DMatrix::zeros(na, na);
+    y.view_mut((0, 0), (nx, nx))
+        .copy_from(&info.view((0, 0), (nx, nx)));
+    let mut eta = DVector::zeros(na);
+    eta.rows_mut(0, nx)
+        .copy_from(&(info.view((0, 0), (nx, nx)) * mean.rows(0, nx)));
+    let htl = hm.transpose() * &lq.lam1;
+    y += &htl * hm;
+    eta += &htl * lq.y.column(0);
+    symmetrize(&mut y);
+    let ch = match Cholesky::new(y.clone()) {
+        Some(c) => c,
+        None => {
+            for i in 0..m {
+                y[(nx + i, nx + i)] += 1.0 / DIFFUSE_FORCE_VARIANCE;
+            }
+            Cholesky::new(y).ok_or_else(|| InverseError::NotPositiveDefinite {
+                what: "akf: information of the first step (a free x1 needs a proper prior on the states the first sample does not determine)".into(),
+                at: String::new(),
+            })?
+        }
+    };
+    let p0 = ch.inverse();
+    let a0 = ch.solve(&eta);
+    Ok((a0, p0))
+}
+
 pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Result<Solution> {
     let ld = lq.lamd.as_ref().ok_or_else(|| InverseError::Invalid {
         field: "method akf".into(),
@@ -170,20 +212,20 @@ pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Resu
     let mut hm = DMatrix::zeros(lq.p, na);
     hm.view_mut((0, 0), (lq.p, nx)).copy_from(&pl.g);
     hm.view_mut((0, nx), (lq.p, m)).copy_from(&lq.j);
-    let (x1, p0x) = initial_x(lq, "akf")?;
     let mut a = DVector::zeros(na);
-    a.rows_mut(0, nx).copy_from(&x1);
     let mut pp = DMatrix::zeros(na, na);
-    pp.view_mut((0, 0), (nx, nx)).copy_from(&p0x);
-    pp.view_mut((nx, nx), (m, m)).copy_from(&qf); // f_1 = f_0 + η, f_0 = 0
-    if matches!(lq.z1, Z1::Free { .. }) {
-        // with a free x_1 the DP cost leaves f_0 free (no first difference at
-        // n = 1): a diffuse prior on f_0, approximated by a large variance
-        let kappa = DIFFUSE_FORCE_FACTOR * (0..m).map(|i| qf[(i, i)]).fold(0.0, f64::max);
-        for i in 0..m {
-            pp[(nx + i, nx + i)] += kappa;
+    // a free x_1 leaves f_0 free in the DP cost (no first difference at n = 1):
+    // f_1 has a diffuse prior, and the first measurement update is done
+    // exactly in information form (`first_update_information`); the loop then
+    // starts at n = 1 from the filtered a_1|1, P_1|1
+    let first_filtered = match &lq.z1 {
+        Z1::Given(z) => {
+            a.rows_mut(0, nx).copy_from(&z.rows(0, nx));
+            pp.view_mut((nx, nx), (m, m)).copy_from(&qf); // f_1 = f_0 + η, f_0 = 0
+            None
         }
-    }
+        Z1::Free { mean, info } => Some(first_update_information(lq, &hm, mean, info)?),
+    };
     let p = lq.p;
     // predicted means a⁻_n (column n) and covariances P⁻_n (block column n),
     // N (n+m)² memory, for the smoother
@@ -198,7 +240,18 @@ pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Resu
     let mut ikh = DMatrix::zeros(na, na);
     let mut t1 = DMatrix::zeros(na, na);
     let mut ktr = DMatrix::zeros(na, p); // K Rv
-    for n in 0..nn {
+    let n_start = if let Some((a0, p0)) = &first_filtered {
+        // predict from the filtered first step
+        a.gemv(1.0, &fm, a0, 0.0);
+        gemm(mat_mut(&mut t1), 1.0, mat(&fm), mat(p0), false);
+        gemm(mat_mut(&mut pp), 1.0, mat(&t1), mat(&fm).transpose(), false);
+        pp += &qa;
+        symmetrize(&mut pp);
+        1
+    } else {
+        0
+    };
+    for n in n_start..nn {
         apr.column_mut(n).copy_from(&a);
         ppr.view_mut((0, n * na), (na, na)).copy_from(&pp);
         gemm(mat_mut(&mut hp), 1.0, mat(&hm), mat(&pp), false);
@@ -272,7 +325,7 @@ pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Resu
     let mut sinv_nu = DVector::zeros(p);
     let mut t2 = DMatrix::zeros(na, na);
     let mut pf_blk = DMatrix::zeros(m, na); // (P⁻ Λ̂)_{f,:}
-    for n in (0..nn).rev() {
+    for n in (n_start..nn).rev() {
         let pm = ppr.view((0, n * na), (na, na));
         // S, K from the stored prediction (as in the forward pass)
         gemm(mat_mut(&mut hp), 1.0, mat(&hm), mat(&pm), false);
@@ -352,6 +405,25 @@ pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Resu
             mat(&t2),
             false,
         );
+    }
+    if let Some((a0, p0)) = &first_filtered {
+        // the first step in the filtered form of the same smoother:
+        // a_1|N = a_1|1 − P_1|1 λ̃_1, P_1|N = P_1|1 − P_1|1 Λ̃_1 P_1|1
+        tmp_a.copy_from(a0);
+        tmp_a.gemv(-1.0, p0, &lt, 1.0);
+        xs.column_mut(0).copy_from(&tmp_a.rows(0, nx));
+        fs.column_mut(0).copy_from(&tmp_a.rows(nx, m));
+        gemm(
+            mat_mut(&mut pf_blk),
+            1.0,
+            mat(&p0.rows(nx, m)),
+            mat(&lbig),
+            false,
+        );
+        for i in 0..m {
+            let corr = pf_blk.row(i).dot(&p0.row(nx + i));
+            sig[(i, 0)] = (p0[(nx + i, nx + i)] - corr).max(0.0).sqrt();
+        }
     }
     let prior = match &problem.initial {
         InitialState::Given(_) => 0.0,

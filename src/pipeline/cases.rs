@@ -67,9 +67,10 @@
 //!   `vertical16` adds those DOFs (wheelset mass m + I_y/r₀²,
 //!   [`vehicle_models::assembly::wheelset_longitudinal_mass`]): frame-end γ
 //!   0.9959–0.9968 with the simulator's nonlinear dampers, 0.9998 with
-//!   linear ones. Lab case ab4 γ (5 % noise, noise seed 1, track seeds 1–4):
-//!   0.9913, 0.9911, 0.9920, 0.9937 band-limited (unfiltered 0.9885, 0.9886,
-//!   0.9897, 0.9896), P1–P4 0.991–0.999.
+//!   linear ones. Lab case ab4 γ (5 % noise, noise seed 1, track seeds 1–4,
+//!   with the default dummy displacements): 0.9907, 0.9912, 0.9920, 0.9939
+//!   band-limited (unfiltered 0.9878, 0.9886, 0.9892, 0.9891; without dummies
+//!   0.9913 / 0.9885 on track seed 1), P1–P4 0.991–0.999.
 //! * `highspeed`: `paper27` twin at the scenario's speed (70 m/s by default)
 //!   with the axle-box accelerations as the only measurements; the third
 //!   wheelset's vertical and lateral forces are the study's comparison (it
