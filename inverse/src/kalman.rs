@@ -188,6 +188,34 @@ fn first_update_information(
     Ok((a0, p0))
 }
 
+/// The innovation covariance `S = H P Hᵀ + Rv` of the augmented filter,
+/// factorized in `s`'s storage (give it back with `unpack_dirty`), with
+/// `hp = H P` and `kt = Kᵀ = S⁻¹ H P` filled in; `None` when S is not
+/// positive definite (then `s` is left empty).
+fn innovation_gain(
+    hm: &DMatrix<f64>,
+    pm: faer::MatRef<'_, f64>,
+    rv: &DMatrix<f64>,
+    s: &mut DMatrix<f64>,
+    hp: &mut DMatrix<f64>,
+    kt: &mut DMatrix<f64>,
+) -> Option<Cholesky<f64, nalgebra::Dyn>> {
+    gemm(mat_mut(hp), 1.0, mat(hm), pm, false);
+    s.copy_from(rv);
+    gemm(mat_mut(s), 1.0, mat(hp), mat(hm).transpose(), true);
+    let sch = Cholesky::new(std::mem::replace(s, DMatrix::zeros(0, 0)))?;
+    kt.copy_from(hp);
+    sch.solve_mut(kt);
+    Some(sch)
+}
+
+fn not_pd(at: String) -> InverseError {
+    InverseError::NotPositiveDefinite {
+        what: "akf innovation covariance".into(),
+        at,
+    }
+}
+
 pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Result<Solution> {
     let ld = lq.lamd.as_ref().ok_or_else(|| InverseError::Invalid {
         field: "method akf".into(),
@@ -254,18 +282,8 @@ pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Resu
     for n in n_start..nn {
         apr.column_mut(n).copy_from(&a);
         ppr.view_mut((0, n * na), (na, na)).copy_from(&pp);
-        gemm(mat_mut(&mut hp), 1.0, mat(&hm), mat(&pp), false);
-        s.copy_from(&rv);
-        gemm(mat_mut(&mut s), 1.0, mat(&hp), mat(&hm).transpose(), true);
-        let sch =
-            Cholesky::new(std::mem::replace(&mut s, DMatrix::zeros(0, 0))).ok_or_else(|| {
-                InverseError::NotPositiveDefinite {
-                    what: "akf innovation covariance".into(),
-                    at: format!(" at step {n}"),
-                }
-            })?;
-        kt.copy_from(&hp);
-        sch.solve_mut(&mut kt);
+        let sch = innovation_gain(&hm, mat(&pp), &rv, &mut s, &mut hp, &mut kt)
+            .ok_or_else(|| not_pd(format!(" at step {n}")))?;
         s = sch.unpack_dirty();
         ha.gemv(1.0, &hm, &a, 0.0);
         for i in 0..p {
@@ -328,18 +346,8 @@ pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Resu
     for n in (n_start..nn).rev() {
         let pm = ppr.view((0, n * na), (na, na));
         // S, K from the stored prediction (as in the forward pass)
-        gemm(mat_mut(&mut hp), 1.0, mat(&hm), mat(&pm), false);
-        s.copy_from(&rv);
-        gemm(mat_mut(&mut s), 1.0, mat(&hp), mat(&hm).transpose(), true);
-        let sch =
-            Cholesky::new(std::mem::replace(&mut s, DMatrix::zeros(0, 0))).ok_or_else(|| {
-                InverseError::NotPositiveDefinite {
-                    what: "akf innovation covariance".into(),
-                    at: format!(" at step {n} (smoother)"),
-                }
-            })?;
-        kt.copy_from(&hp);
-        sch.solve_mut(&mut kt); // Kᵀ = S⁻¹ H P⁻
+        let sch = innovation_gain(&hm, mat(&pm), &rv, &mut s, &mut hp, &mut kt)
+            .ok_or_else(|| not_pd(format!(" at step {n} (smoother)")))?;
         sih.copy_from(&hm);
         sch.solve_mut(&mut sih); // S⁻¹ H
         ha.gemv(1.0, &hm, &apr.column(n), 0.0);
