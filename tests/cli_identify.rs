@@ -298,3 +298,44 @@ fn dummy_displacements_default_option_and_methods_without_them() {
         assert_fails(&args, &out, &["--dummy-std", "finite σ > 0"]);
     }
 }
+
+/// gdf has no force prior: λ is not used, so `--lambda auto` runs no
+/// L-curve, summary.json says so (value null) and lcurve.csv has its header
+/// only; the forces are the same as with a given λ.
+#[test]
+fn gdf_records_that_lambda_is_not_used() {
+    let run = scratch("gdf");
+    let r = run.to_str().unwrap();
+    let mut forces = Vec::new();
+    for (name, lambda) in [("auto", "auto"), ("given", "1e3")] {
+        let out = run.join(name);
+        let o = railtwin(&[
+            "identify",
+            "--run",
+            r,
+            "--out",
+            out.to_str().unwrap(),
+            "--method",
+            "gdf",
+            "--lambda",
+            lambda,
+        ]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(
+            s["lambda"]["choice"], "not used (gdf has no force prior)",
+            "{s}"
+        );
+        assert!(s["lambda"]["value"].is_null(), "{}", s["lambda"]);
+        assert!(s["identification"]["lambda"]["value"].is_null());
+        let lc = std::fs::read_to_string(out.join("lcurve.csv")).unwrap();
+        assert_eq!(
+            lc.lines().collect::<Vec<_>>(),
+            ["lambda,residual_norm,solution_norm,chosen"]
+        );
+        forces.push(std::fs::read_to_string(out.join("identified.csv")).unwrap());
+    }
+    assert_eq!(forces[0], forces[1]);
+}

@@ -118,7 +118,7 @@ pub fn run(a: IdentifyArgs) -> Result<()> {
         "dofs": dofs.name(),
         "sensors": a.sensors.split(',').collect::<Vec<_>>(),
         "method": method.name(),
-        "lambda": {"choice": lambda_choice, "value": id.lambda},
+        "lambda": {"choice": lambda_choice, "value": id.lambda_used.then_some(id.lambda)},
         "filter": "none",
         "timings_s": {"identify": id.timings_s.0 + id.timings_s.1},
         "identification": identification_json(&id, method.name(), lambda_choice),
@@ -151,11 +151,15 @@ pub fn run(a: IdentifyArgs) -> Result<()> {
             Ok(())
         })?;
     }
+    let lambda_text = if id.lambda_used {
+        format!("λ = {:.3e}", id.lambda)
+    } else {
+        "no λ: gdf has no force prior".to_string()
+    };
     println!(
-        "identified {} channels with {} (λ = {:.3e}); written to {}",
+        "identified {} channels with {} ({lambda_text}); written to {}",
         id.forces.len(),
         method.name(),
-        id.lambda,
         out.display()
     );
     Ok(())

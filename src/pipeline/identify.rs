@@ -656,6 +656,9 @@ pub struct Identification {
     /// `lcurve` that of the white identification it was fitted to, and no σ
     /// is computed).
     pub ar_prior: Option<ArPriorReport>,
+    /// Whether λ enters the method's cost (false for `gdf`, which has no force
+    /// prior: then `lambda` is a placeholder 1 and no L-curve is computed).
+    pub lambda_used: bool,
 }
 
 /// Checks the columns of a sensor table against the vehicle: every channel
@@ -843,7 +846,10 @@ pub fn identify_once(
     let mut warnings = Vec::new();
     let mut lambda_window_s = None;
     let t0 = Instant::now();
+    let lambda_used = settings.method != MethodName::Gdf;
     let (lambda, lcurve) = match settings.lambda {
+        // gdf has no force prior: λ would not change its result
+        _ if !lambda_used => (1.0, None),
         LambdaChoice::Value(v) => (v, None),
         LambdaChoice::Auto => {
             let (lo, hi, pts) = settings.lambda_grid;
@@ -920,6 +926,7 @@ pub fn identify_once(
         states: sol.states.columns(0, keep).into_owned(),
         linearized_dampers: Vec::new(),
         ar_prior: None,
+        lambda_used,
     })
 }
 

@@ -46,6 +46,7 @@ pub fn write_identification(dir: &Path, id: &Identification) -> Result<()> {
                     )?;
                 }
             }
+            None if !id.lambda_used => {}
             None => {
                 let c = &id.cost;
                 writeln!(
@@ -167,6 +168,9 @@ pub fn channels_json(scores: &[ChannelScore]) -> serde_json::Value {
 /// (then λ is the cross-validated factor on the innovations and lcurve.csv
 /// is the white first pass's curve).
 pub fn lambda_choice_name(id: &Identification, setting: &LambdaChoice) -> &'static str {
+    if !id.lambda_used {
+        return "not used (gdf has no force prior)";
+    }
     match (id.ar_prior.is_some(), setting) {
         (true, _) => "leave-out cross-validation",
         (false, LambdaChoice::Auto) => "l-curve",
@@ -184,7 +188,7 @@ pub fn identification_json(
     let r = &id.report;
     serde_json::json!({
         "method": method,
-        "lambda": {"choice": lambda_choice, "value": id.lambda,
+        "lambda": {"choice": lambda_choice, "value": id.lambda_used.then_some(id.lambda),
                    "convention": if id.ar_prior.is_some() { "lambda2 = lambda * diag(1/sigma_w^2) on the AR innovations (see force_prior); lambda1 = diag(1/sigma_i^2)" } else { "lambda2 = lambda * diag(1/F_ref^2), F_ref the mean static wheel load; lambda1 = diag(1/sigma_i^2)" },
                    "on_grid_boundary": id.lcurve.as_ref().map(|l| l.on_boundary),
                    "l_curve_window_s": id.lambda_window_s.map(|(start, len)| serde_json::json!({"start": start, "length": len}))},
