@@ -67,10 +67,16 @@ pub fn has_nonlinear_dampers(vehicle: &Vehicle) -> bool {
     })
 }
 
-/// Standard deviation of the relative velocity along its axis of every
-/// nonlinear damper, from the physical states `x = [q; q̇; s]` (n_x × N) of a
-/// twin with DOF set `dofs`. Dampers whose ends do not move in the DOF set
-/// get σ = 0 (their law is left as it is).
+/// Standard deviation of the velocity of every nonlinear damper, from the
+/// physical states `x = [q; q̇; s]` (n_x × N) of a twin with DOF set `dofs`
+/// built from `vehicle` as given (each damper at its slope at zero, as
+/// `vehicle_models::assembly` linearises it). A plain damper's velocity is the
+/// relative velocity of its ends along its axis, `D q̇`. A damper with series
+/// stiffness k_s (a yaw damper and its rubber end bushes) moves at its own
+/// rate ṡ = (k_s / c)(D q − s) (`vehicle_models::assembly::SeriesDamper`:
+/// F = k_s (D q − s) = c ṡ), not at the end-to-end rate: the bushes take part
+/// of the motion. Dampers whose ends do not move in the DOF set get σ = 0
+/// (their law is left as it is).
 pub fn damper_velocity_std(
     vehicle: &Vehicle,
     dofs: DofSet,
@@ -80,6 +86,8 @@ pub fn damper_velocity_std(
     let n = map.len();
     let steps = states.ncols();
     let mut out = Vec::new();
+    // series dampers get their internal states s in element order, after [q; q̇]
+    let mut series_index = 0;
     for e in &vehicle.elements {
         let Element::Damper {
             name,
@@ -89,11 +97,16 @@ pub fn damper_velocity_std(
             at_b,
             axis,
             characteristic,
+            series_stiffness,
             ..
         } = e
         else {
             continue;
         };
+        let series = series_stiffness.map(|ks| {
+            series_index += 1;
+            (ks, 2 * n + series_index - 1)
+        });
         if matches!(characteristic, DamperLaw::Linear { .. }) {
             continue;
         }
@@ -103,18 +116,28 @@ pub fn damper_velocity_std(
         let d = map.point_jacobian(ib, &Vector3::from(*at_b))
             - map.point_jacobian(ia, &Vector3::from(*at_a));
         let row = d.row(axis.index());
-        let mut s2 = 0.0;
-        let mut mean = 0.0;
-        let v: Vec<f64> = (0..steps)
-            .map(|k| (0..n).map(|i| row[i] * states[(n + i, k)]).sum::<f64>())
-            .collect();
-        for x in &v {
-            mean += x;
-        }
-        mean /= steps.max(1) as f64;
-        for x in &v {
-            s2 += (x - mean) * (x - mean);
-        }
+        let v: Vec<f64> = match series {
+            None => (0..steps)
+                .map(|k| (0..n).map(|i| row[i] * states[(n + i, k)]).sum::<f64>())
+                .collect(),
+            Some((ks, is)) => {
+                if is >= states.nrows() {
+                    return Err(vehicle_models::VehicleError::Model(format!(
+                        "damper {name}: its series state is row {is}, but the state trajectory has {} rows",
+                        states.nrows()
+                    )));
+                }
+                let rate = ks / characteristic.slope_at_zero();
+                (0..steps)
+                    .map(|k| {
+                        let dq: f64 = (0..n).map(|i| row[i] * states[(i, k)]).sum();
+                        rate * (dq - states[(is, k)])
+                    })
+                    .collect()
+            }
+        };
+        let mean = v.iter().sum::<f64>() / steps.max(1) as f64;
+        let s2 = v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>();
         out.push((name.clone(), (s2 / steps.max(1) as f64).sqrt()));
     }
     Ok(out)
@@ -167,5 +190,47 @@ mod tests {
         // far below the knee: the low slope
         let c0 = equivalent_damping(&law, 1e-4);
         assert!((c0 - 13e3).abs() < 1e-6 * 13e3, "{c0}");
+    }
+
+    /// std of a row combination of the columns of `x`.
+    fn std_of(values: impl Iterator<Item = f64> + Clone) -> f64 {
+        let n = values.clone().count() as f64;
+        let mean = values.clone().sum::<f64>() / n;
+        (values.map(|v| (v - mean) * (v - mean)).sum::<f64>() / n).sqrt()
+    }
+
+    #[test]
+    fn series_damper_velocity_is_its_own_rate_from_the_state_matrix() {
+        // the crh380a yaw dampers have series stiffness: their velocity is the
+        // rate of their own state s, i.e. row s of the twin's state matrix
+        // applied to the state, not the end-to-end velocity D q̇
+        use vehicle_models::assembly::{Support, assemble};
+        use vehicle_models::state_space::state_matrix;
+        let v = vehicle_models::builtin::load_builtin("crh380a").unwrap();
+        let model = assemble(&v, DofSet::Paper27, Support::Free).unwrap();
+        let (a, names) = state_matrix(&model);
+        let (nx, steps) = (a.nrows(), 400);
+        // deterministic, uncorrelated-looking states of unit order
+        let x = DMatrix::from_fn(nx, steps, |i, k| {
+            ((i as f64 * 12.9898 + k as f64 * 78.233).sin() * 43_758.545).fract()
+        });
+        let sigma = damper_velocity_std(&v, DofSet::Paper27, &x).unwrap();
+        let mut checked = 0;
+        for (name, s) in &sigma {
+            let Some(row) = names.iter().position(|n| n == &format!("{name}_s_m")) else {
+                continue;
+            };
+            let expected = std_of((0..steps).map(|k| a.row(row).dot(&x.column(k).transpose())));
+            assert!(
+                (s - expected).abs() <= 1e-12 * expected,
+                "{name}: {s} vs {expected}"
+            );
+            checked += 1;
+        }
+        assert_eq!(checked, 4, "four yaw dampers: {sigma:?}");
+        // too few state rows for the series states: an error naming the damper
+        let short = x.rows(0, nx - 4).into_owned();
+        let e = damper_velocity_std(&v, DofSet::Paper27, &short).unwrap_err();
+        assert!(e.to_string().contains("yaw_damper1L"), "{e}");
     }
 }
