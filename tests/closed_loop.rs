@@ -121,6 +121,25 @@ fn default_problem_has_dummy_displacements_and_an_interior_corner() {
     );
 }
 
+/// On the closed loop's own problem (the benchmark `paper27-closed-loop`),
+/// `dp-steady` takes the fast path — the steady gains on every step, no exact
+/// tail — and equals `dp` within 1e-6 of the largest force (issue 6).
+#[test]
+fn dp_steady_is_exact_without_a_tail_on_the_default_problem() {
+    use inverse::{Method, SolveOptions, solve};
+    let s = shared();
+    let steady = solve(&s.id.problem, &SolveOptions::new(Method::dp_steady())).unwrap();
+    let exact = solve(&s.id.problem, &SolveOptions::new(Method::Dp)).unwrap();
+    let d = (&steady.forces - &exact.forces).amax() / exact.forces.amax();
+    eprintln!(
+        "dp-steady vs dp: {d:.2e}, exact tail {:?} steps of {}",
+        steady.exact_tail_steps,
+        s.id.problem.n_steps()
+    );
+    assert_eq!(steady.exact_tail_steps, Some(0));
+    assert!(d < 1e-6, "dp-steady vs dp: {d:e}");
+}
+
 #[test]
 fn identified_forces_beat_the_thresholds_and_the_study() {
     let s = shared();
