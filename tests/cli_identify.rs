@@ -339,3 +339,82 @@ fn gdf_records_that_lambda_is_not_used() {
     }
     assert_eq!(forces[0], forces[1]);
 }
+
+/// `--lambda gcv` chooses λ by generalized cross-validation and writes the
+/// curve to gcv.csv; `--lambda discrepancy` finds the λ whose residual equals
+/// the assumed noise, or says why it cannot (the twin's residual stays above
+/// a too small assumed noise at every λ), writing nothing then.
+#[test]
+fn gcv_and_discrepancy_choose_lambda() {
+    let run = scratch("gcv");
+    let r = run.to_str().unwrap();
+    let read = |out: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+    };
+    // GCV
+    let out = run.join("gcv");
+    let o = railtwin(&[
+        "identify",
+        "--run",
+        r,
+        "--out",
+        out.to_str().unwrap(),
+        "--lambda",
+        "gcv",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = read(&out);
+    assert_eq!(s["lambda"]["choice"], "gcv");
+    let lambda = s["lambda"]["value"].as_f64().unwrap();
+    let g = std::fs::read_to_string(out.join("gcv.csv")).unwrap();
+    assert_eq!(
+        g.lines().next().unwrap(),
+        "lambda,gcv,influence_trace,chosen"
+    );
+    let rows: Vec<Vec<f64>> = g
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert!(rows.len() >= 11, "{} rows", rows.len());
+    let chosen: Vec<&Vec<f64>> = rows.iter().filter(|r| r[3] == 1.0).collect();
+    assert_eq!(chosen.len(), 1);
+    assert_eq!(chosen[0][0], lambda);
+    // the chosen point is the minimum of the curve
+    assert!(rows.iter().all(|r| r[1] >= chosen[0][1]), "{rows:?}");
+    // discrepancy: reachable with a generous assumed noise
+    let out = run.join("disc");
+    let o = railtwin(&[
+        "identify",
+        "--run",
+        r,
+        "--out",
+        out.to_str().unwrap(),
+        "--lambda",
+        "discrepancy",
+        "--noise-pct",
+        "20",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = read(&out);
+    assert_eq!(s["lambda"]["choice"], "discrepancy");
+    let l = s["lambda"]["value"].as_f64().unwrap();
+    assert!((1e-3..=1e7).contains(&l), "{l}");
+    // ... and not with a tiny one: a clear error, nothing written
+    let out = run.join("disc-tiny");
+    assert_fails(
+        &[
+            "identify",
+            "--run",
+            r,
+            "--out",
+            out.to_str().unwrap(),
+            "--lambda",
+            "discrepancy",
+            "--noise-pct",
+            "0.01",
+        ],
+        &out,
+        &["discrepancy principle", "--noise-pct"],
+    );
+}

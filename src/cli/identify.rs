@@ -42,7 +42,7 @@ pub struct IdentifyArgs {
     /// Method: dp, dp-steady, fixed-lag, akf or gdf.
     #[arg(long, default_value = "dp")]
     pub method: String,
-    /// Regularization factor: `auto` (L-curve corner) or a value.
+    /// Regularization factor: `auto` (L-curve corner), `gcv` (generalized cross-validation, writes gcv.csv), `discrepancy` (residual = assumed noise) or a value.
     #[arg(long, default_value = "auto")]
     pub lambda: String,
     /// Latency of the fixed-lag estimator, s.

@@ -50,7 +50,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
 use inverse::identifiability::{IdentifiabilityReport, identifiability, merge_inputs};
-use inverse::regularization::{LCurve, LambdaSearch, l_curve};
+use inverse::regularization::{Gcv, LCurve, LambdaSearch, discrepancy, gcv, l_curve};
 use inverse::{
     ContinuousModel, DiscreteModel, Hold, InitialState, Method, Problem, Solution, SolveOptions,
     Weights, discretize, reconstruct_outputs, solve,
@@ -121,19 +121,28 @@ impl MethodName {
 pub enum LambdaChoice {
     /// L-curve corner (maximum curvature) on a log grid with refinement.
     Auto,
+    /// Minimum of generalized cross-validation on the same grid, with the
+    /// exact influence trace (`inverse::regularization::gcv`).
+    Gcv,
+    /// Discrepancy principle: the λ whose whitened residual equals the
+    /// assumed noise, ρ² = N·p (`inverse::regularization::discrepancy`, τ = 1).
+    Discrepancy,
     /// A given factor.
     Value(f64),
 }
 
 impl LambdaChoice {
-    /// Parses `auto` or a positive number.
+    /// Parses `auto`, `gcv`, `discrepancy` or a positive number.
     pub fn parse(s: &str) -> Result<LambdaChoice> {
-        if s == "auto" {
-            return Ok(LambdaChoice::Auto);
+        match s {
+            "auto" => return Ok(LambdaChoice::Auto),
+            "gcv" => return Ok(LambdaChoice::Gcv),
+            "discrepancy" => return Ok(LambdaChoice::Discrepancy),
+            _ => {}
         }
-        let v: f64 = s
-            .parse()
-            .map_err(|_| anyhow!("--lambda {s:?}: expected `auto` or a positive number"))?;
+        let v: f64 = s.parse().map_err(|_| {
+            anyhow!("--lambda {s:?}: expected `auto`, `gcv`, `discrepancy` or a positive number")
+        })?;
         if !(v.is_finite() && v > 0.0) {
             bail!("--lambda {s}: the regularization factor must be finite and > 0");
         }
@@ -656,6 +665,8 @@ pub struct Identification {
     /// `lcurve` that of the white identification it was fitted to, and no σ
     /// is computed).
     pub ar_prior: Option<ArPriorReport>,
+    /// The GCV curve, when λ was chosen by GCV.
+    pub gcv: Option<Gcv>,
     /// Whether λ enters the method's cost (false for `gdf`, which has no force
     /// prior: then `lambda` is a placeholder 1 and no L-curve is computed).
     pub lambda_used: bool,
@@ -847,11 +858,12 @@ pub fn identify_once(
     let mut lambda_window_s = None;
     let t0 = Instant::now();
     let lambda_used = settings.method != MethodName::Gdf;
+    let mut gcv_curve = None;
     let (lambda, lcurve) = match settings.lambda {
         // gdf has no force prior: λ would not change its result
         _ if !lambda_used => (1.0, None),
         LambdaChoice::Value(v) => (v, None),
-        LambdaChoice::Auto => {
+        choice => {
             let (lo, hi, pts) = settings.lambda_grid;
             let mut opts = LambdaSearch::new(lo, hi);
             opts.points = pts;
@@ -872,9 +884,31 @@ pub fn identify_once(
             } else {
                 base.clone()
             };
-            let lc = l_curve(&windowed, &opts).context("L-curve")?;
-            warnings.extend(lc.warnings.iter().cloned());
-            (lc.corner, Some(lc))
+            match choice {
+                LambdaChoice::Gcv => {
+                    let g = gcv(&windowed, &opts).context("GCV")?;
+                    if g.on_boundary {
+                        warnings.push(format!(
+                            "GCV minimum at the boundary of the λ grid [{lo:.3e}, {hi:.3e}]: λ = {:.3e}",
+                            g.lambda
+                        ));
+                    }
+                    let l = g.lambda;
+                    gcv_curve = Some(g);
+                    (l, None)
+                }
+                LambdaChoice::Discrepancy => (
+                    discrepancy(&windowed, 1.0, lo, hi, opts.method).context(
+                        "discrepancy principle: the whitened residual must reach the assumed noise level (--noise-pct) somewhere on the λ grid; with model error it can stay above it at every λ — then use --lambda auto or gcv, or a larger --noise-pct",
+                    )?,
+                    None,
+                ),
+                _ => {
+                    let lc = l_curve(&windowed, &opts).context("L-curve")?;
+                    warnings.extend(lc.warnings.iter().cloned());
+                    (lc.corner, Some(lc))
+                }
+            }
         }
     };
     let t_search = t0.elapsed().as_secs_f64();
@@ -926,6 +960,7 @@ pub fn identify_once(
         states: sol.states.columns(0, keep).into_owned(),
         linearized_dampers: Vec::new(),
         ar_prior: None,
+        gcv: gcv_curve,
         lambda_used,
     })
 }

@@ -13,7 +13,8 @@ use crate::output::write_atomically;
 
 /// Writes `identified.csv` (`t_s`, then each force and its `_sigma` when
 /// known), `reconstructed.csv` (`t_s`, every accelerometer output of the twin)
-/// and `lcurve.csv` (`lambda,residual_norm,solution_norm,chosen`).
+/// and `lcurve.csv` (`lambda,residual_norm,solution_norm,chosen`); with λ
+/// chosen by GCV also `gcv.csv` (`lambda,gcv,influence_trace,chosen`).
 pub fn write_identification(dir: &Path, id: &Identification) -> Result<()> {
     let mut names = vec!["t_s".to_string()];
     let mut cols = vec![id.t.clone()];
@@ -33,6 +34,16 @@ pub fn write_identification(dir: &Path, id: &Identification) -> Result<()> {
         cols.push(v.clone());
     }
     write_table(&dir.join("reconstructed.csv"), &names, &cols)?;
+    if let Some(g) = &id.gcv {
+        write_atomically(&dir.join("gcv.csv"), |w| {
+            writeln!(w, "lambda,gcv,influence_trace,chosen")?;
+            for p in &g.points {
+                let chosen = u8::from(p.lambda == g.lambda);
+                writeln!(w, "{:e},{:e},{:e},{chosen}", p.lambda, p.gcv, p.trace)?;
+            }
+            Ok(())
+        })?;
+    }
     write_atomically(&dir.join("lcurve.csv"), |w| {
         writeln!(w, "lambda,residual_norm,solution_norm,chosen")?;
         match &id.lcurve {
@@ -174,6 +185,8 @@ pub fn lambda_choice_name(id: &Identification, setting: &LambdaChoice) -> &'stat
     match (id.ar_prior.is_some(), setting) {
         (true, _) => "leave-out cross-validation",
         (false, LambdaChoice::Auto) => "l-curve",
+        (false, LambdaChoice::Gcv) => "gcv",
+        (false, LambdaChoice::Discrepancy) => "discrepancy",
         (false, LambdaChoice::Value(_)) => "given",
     }
 }
