@@ -67,8 +67,8 @@ fn akf_equals_first_order_dp_on_the_twin() {
         );
         assert!(scale.is_finite() && scale < 1e6, "max |f| = {scale}");
         // the same cost in both cases (free x0: f_0 free, the first update of
-        // akf in information form). Given x0: 1.2e-9. Free x0: 4.4e-5, and
-        // dp's cost is the lower one (93969.205 vs 93969.430): the covariance
+        // akf in information form). Given x0: 8.0e-9. Free x0: 2.1e-5, and
+        // dp's cost is the lower one (93969.233 vs 93969.282): the covariance
         // form keeps the prior's 10 mm variance on the barely observed
         // rigid-body directions next to variances 1e-10 smaller, and loses
         // digits there

@@ -23,7 +23,7 @@
 //! (`Cholesky::new` factorizes the owned matrix in place, `unpack_dirty`
 //! returns it).
 
-use nalgebra::{Cholesky, DMatrix, DVector};
+use nalgebra::{Cholesky, DMatrix, DVector, Dyn, Matrix, Storage};
 
 use crate::error::{InverseError, Result};
 use crate::lq::{CostTerms, Lq, Z1};
@@ -209,6 +209,28 @@ fn innovation_gain(
     Some(sch)
 }
 
+/// One step of the smoother's output from a prior mean (in `a`) and
+/// covariance `p` and the adjoint (`lam`, `lam_m`) that follows it:
+/// `a ← a − P λ` and the force σ, `sig = sqrt(diag(P − P Λ P))` on the force
+/// block (rows `nx..`), with `pf_blk` (m x na) as workspace.
+fn smoothed_step<S: Storage<f64, Dyn, Dyn>>(
+    a: &mut DVector<f64>,
+    p: &Matrix<f64, Dyn, Dyn, S>,
+    lam: &DVector<f64>,
+    lam_m: &DMatrix<f64>,
+    nx: usize,
+    pf_blk: &mut DMatrix<f64>,
+    sig: &mut DVector<f64>,
+) {
+    let m = sig.len();
+    a.gemv(-1.0, p, lam, 1.0);
+    gemm(mat_mut(pf_blk), 1.0, mat(&p.rows(nx, m)), mat(lam_m), false);
+    for i in 0..m {
+        let corr = pf_blk.row(i).dot(&p.row(nx + i));
+        sig[i] = (p[(nx + i, nx + i)] - corr).max(0.0).sqrt();
+    }
+}
+
 fn not_pd(at: String) -> InverseError {
     InverseError::NotPositiveDefinite {
         what: "akf innovation covariance".into(),
@@ -343,6 +365,7 @@ pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Resu
     let mut sinv_nu = DVector::zeros(p);
     let mut t2 = DMatrix::zeros(na, na);
     let mut pf_blk = DMatrix::zeros(m, na); // (P⁻ Λ̂)_{f,:}
+    let mut sig_col = DVector::zeros(m);
     for n in (n_start..nn).rev() {
         let pm = ppr.view((0, n * na), (na, na));
         // S, K from the stored prediction (as in the forward pass)
@@ -388,21 +411,10 @@ pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Resu
         symmetrize(&mut lhat);
         // a_n|N = a⁻ − P⁻ λ̂
         tmp_a.copy_from(&apr.column(n));
-        tmp_a.gemv(-1.0, &pm, &lh, 1.0);
+        smoothed_step(&mut tmp_a, &pm, &lh, &lhat, nx, &mut pf_blk, &mut sig_col);
         xs.column_mut(n).copy_from(&tmp_a.rows(0, nx));
         fs.column_mut(n).copy_from(&tmp_a.rows(nx, m));
-        // σ of f: diag of P⁻ − P⁻ Λ̂ P⁻ on the force block
-        gemm(
-            mat_mut(&mut pf_blk),
-            1.0,
-            mat(&pm.rows(nx, m)),
-            mat(&lhat),
-            false,
-        );
-        for i in 0..m {
-            let corr = pf_blk.row(i).dot(&pm.row(nx + i));
-            sig[(i, n)] = (pm[(nx + i, nx + i)] - corr).max(0.0).sqrt();
-        }
+        sig.column_mut(n).copy_from(&sig_col);
         // adjoint one step back: λ̃ = Fᵀ λ̂, Λ̃ = Fᵀ Λ̂ F
         lt.gemv_tr(1.0, &fm, &lh, 0.0);
         gemm(mat_mut(&mut t2), 1.0, mat(&lhat), mat(&fm), false);
@@ -418,20 +430,10 @@ pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Resu
         // the first step in the filtered form of the same smoother:
         // a_1|N = a_1|1 − P_1|1 λ̃_1, P_1|N = P_1|1 − P_1|1 Λ̃_1 P_1|1
         tmp_a.copy_from(a0);
-        tmp_a.gemv(-1.0, p0, &lt, 1.0);
+        smoothed_step(&mut tmp_a, p0, &lt, &lbig, nx, &mut pf_blk, &mut sig_col);
         xs.column_mut(0).copy_from(&tmp_a.rows(0, nx));
         fs.column_mut(0).copy_from(&tmp_a.rows(nx, m));
-        gemm(
-            mat_mut(&mut pf_blk),
-            1.0,
-            mat(&p0.rows(nx, m)),
-            mat(&lbig),
-            false,
-        );
-        for i in 0..m {
-            let corr = pf_blk.row(i).dot(&p0.row(nx + i));
-            sig[(i, 0)] = (p0[(nx + i, nx + i)] - corr).max(0.0).sqrt();
-        }
+        sig.column_mut(0).copy_from(&sig_col);
     }
     let prior = match &problem.initial {
         InitialState::Given(_) => 0.0,
