@@ -179,3 +179,77 @@ fn demo_stability_writes_its_charts_and_explains() {
     assert!(out.contains("Kinematic oscillation") && out.contains("Yaw dampers"));
     assert!(out.contains("wheelset on lateral and yaw springs: linear critical speed"));
 }
+
+/// The critical speed printed by a `critical-speed --method linear` run in `dir`.
+fn linear_kmh(extra: &[&str], dir: &std::path::Path) -> f64 {
+    let mut args = vec![
+        "critical-speed",
+        "--vehicle",
+        "bogie",
+        "--method",
+        "linear",
+        "--from-kmh",
+        "200",
+        "--to-kmh",
+        "400",
+        "--step-kmh",
+        "10",
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = railtwin(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    out.split("linear critical speed ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no critical speed in {out}"))
+}
+
+/// `--contact chain` linearises the simulator's own contact chain: its
+/// critical speed is bracketed by its own root locus and differs from the
+/// rigid-contact one (the elastic patches' creep coefficients and conicity
+/// are not the rigid point's; sim/tests/stability_contact_chain.rs), and a
+/// bad value is refused.
+#[test]
+fn contact_chain_option_gives_its_own_bracketed_critical_speed() {
+    let (dr, dc) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let rigid = linear_kmh(&[], dr.path());
+    let chain = linear_kmh(&["--contact", "chain"], dc.path());
+    eprintln!("bogie: rigid {rigid} km/h, chain {chain} km/h");
+    assert!((chain / rigid - 1.0).abs() > 0.02, "{rigid} vs {chain}");
+    let (_, rows) = read_locus(&dc.path().join("root_locus.csv"));
+    let v = chain / 3.6;
+    let max_re = |pred: &dyn Fn(f64) -> bool| {
+        rows.iter()
+            .filter(|r| pred(r.0))
+            .map(|r| r.1)
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let below = rows
+        .iter()
+        .map(|r| r.0)
+        .filter(|&s| s < v)
+        .fold(0.0, f64::max);
+    let above = rows
+        .iter()
+        .map(|r| r.0)
+        .filter(|&s| s > v)
+        .fold(f64::INFINITY, f64::min);
+    assert!(above - below <= 10.0 / 3.6 + 1e-9, "{below} {above}");
+    assert!(max_re(&|s| s == below) < 0.0);
+    assert!(max_re(&|s| s == above) > 0.0);
+    let o = railtwin(&[
+        "critical-speed",
+        "--vehicle",
+        "bogie",
+        "--method",
+        "linear",
+        "--contact",
+        "elastic",
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--contact"), "{}", stderr(&o));
+}

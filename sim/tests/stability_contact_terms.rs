@@ -16,6 +16,20 @@
 //! The two parts nearly cancel for this low-conicity pair (1.86e5 vs −1.48e5
 //! N/m), so each is checked on its own.
 
+//!
+//! At back-to-back 1360 mm (two patches per wheel) the contact-chain
+//! linearisation of `sim::stability::contact_chain` is checked against this
+//! file's own quasi-static wheelset (free-rolling spin as the simulator's free
+//! wheelset settles to it, V/Ω 0.4300269 vs 0.4300267 m; every term to 1e-3
+//! of its row's scale). There the lateral creep damping with the roll
+//! re-solved (the contact carrying the creep forces' roll moment) is
+//! −2.493e5 N·s/m; at a fixed pose it is 0.38 % smaller, and with the rigid
+//! constraint's σ·M_x added 2.34 % larger; with the chain's roll-moment map
+//! κ_y M_x added (κ_y = 8.34e-3 /m against σ = 5.98e-2 /m) it is the
+//! re-solved value to 1e-3. Holding the spin at V/r of the
+//! rigid contact (not free rolling for two patches at different radii) gives
+//! the ∂M_z/∂y of −8.98e6 N that issue 8 recorded; free rolling gives −8.03e6
+//! N over ±0.05 mm.
 use nalgebra::{UnitQuaternion, Vector3};
 use sim::multibody::{BodyState, FrameKinematics};
 use sim::scenario::Scenario;
@@ -54,14 +68,19 @@ struct Pose {
 }
 
 fn forces(wr: &WheelRail, p: &Pose) -> WheelsetContact {
-    let r0 = wr.geometry.dimensions().nominal_radius;
     let rc = wr.geometry.rigid_contact(0.0, 1e-9).unwrap().left[0].rolling_radius;
+    forces_at_spin(wr, p, SPEED / rc)
+}
+
+/// [`forces`] with the wheelset spinning at `spin` (rad/s).
+fn forces_at_spin(wr: &WheelRail, p: &Pose, spin: f64) -> WheelsetContact {
+    let r0 = wr.geometry.dimensions().nominal_radius;
     let mut s = BodyState::at_rest(Vector3::new(0.0, p.y, r0 + p.z));
     s.rotation = UnitQuaternion::from_scaled_axis(Vector3::new(0.0, 0.0, p.yaw))
         * UnitQuaternion::from_scaled_axis(Vector3::new(p.roll, 0.0, 0.0));
     s.velocity.y = p.rates[0];
     s.angular_velocity =
-        s.rotation * Vector3::y() * (SPEED / rc) + Vector3::new(p.rates[1], 0.0, p.rates[2]);
+        s.rotation * Vector3::y() * spin + Vector3::new(p.rates[1], 0.0, p.rates[2]);
     let f = FrameKinematics::axle_box(&s);
     wr.wheelset_on_rails(&s, &f, SPEED, [RailState::default(); 2])
         .unwrap()
@@ -69,13 +88,28 @@ fn forces(wr: &WheelRail, p: &Pose) -> WheelsetContact {
 
 /// The pose at lateral shift y with F_z = w and M_x = 0 (Newton on height and roll).
 fn equilibrium(wr: &WheelRail, y: f64, w: f64) -> Pose {
+    let rc = wr.geometry.rigid_contact(0.0, 1e-9).unwrap().left[0].rolling_radius;
+    equilibrium_at_spin(wr, y, 0.0, w, SPEED / rc, [0.0; 3])
+}
+
+/// [`equilibrium`] at yaw `yaw` with the wheelset spinning at `spin` and
+/// moving at `rates` (ẏ, φ̇, ψ̇).
+fn equilibrium_at_spin(
+    wr: &WheelRail,
+    y: f64,
+    yaw: f64,
+    w: f64,
+    spin: f64,
+    rates: [f64; 3],
+) -> Pose {
+    let forces = |wr: &WheelRail, p: &Pose| forces_at_spin(wr, p, spin);
     let rc = wr.geometry.rigid_contact(y, 1e-9).unwrap();
     let mut p = Pose {
         y,
         z: rc.pose.z - 1e-4,
         roll: rc.pose.roll,
-        yaw: 0.0,
-        rates: [0.0; 3],
+        yaw,
+        rates,
     };
     let res = |p: &Pose| {
         let c = forces(wr, p);
@@ -260,4 +294,145 @@ fn at_back_to_back_1360_the_simulator_carries_two_patches_per_wheel_at_the_centr
     let wr = contact(&veh, &sc);
     let c = forces(&wr, &equilibrium(&wr, 0.0, 2.0 * q));
     assert!(c.wheels.iter().all(|w| w.n_contacts == 1));
+}
+
+/// The contact-chain linearisation (`sim::stability::contact_chain`) at
+/// back-to-back 1360 mm against this file's own quasi-static wheelset: the
+/// free-rolling spin the simulator itself settles to, and the derivatives of
+/// F_y and M_z by this file's Newton equilibria. Both are finite differences
+/// of the same contact chain, so this checks the linearisation's equilibria,
+/// spin, signs and the generalized force Q_y = F_y + σ M_x (M_x = 0 here) —
+/// to 1e-3 of each row's scale (the steps differ: 2 µm / 1e-6 here and there).
+#[test]
+fn at_back_to_back_1360_the_contact_chain_terms_are_the_derivatives_of_the_simulators_chain() {
+    use sim::run::Simulation;
+    use sim::stability::{ChainSteps, linearise_contact_chain};
+    use sim::wheel_rail::RigidTrack;
+    let mut veh = vehicle_models::builtin::load("crh380a").unwrap();
+    veh.wheelset_geometry.back_to_back = 1.360;
+    let mut sc = scenario();
+    sc.track.kind = "perfect".into();
+    sc.speed_mps = SPEED;
+    sc.duration_s = 1.0;
+    let wr = contact(&veh, &sc);
+    let w = 2.0 * sim::run::static_wheel_loads(&veh, 9.81).unwrap()[0];
+    // The spin the simulator's free wheelset settles to (mean over 0.5…1 s).
+    let mut sim = Simulation::new(&sc, &veh, Box::new(RigidTrack::perfect())).unwrap();
+    let lead = sim.model.wheelsets[0];
+    let (mut sum, mut n) = (0.0, 0usize);
+    for _ in 0..sc.step_count() {
+        sim.step().unwrap();
+        if sim.time() >= 0.5 {
+            sum += sim.body_states()[lead].angular_velocity.y;
+            n += 1;
+        }
+    }
+    let spin = sum / n as f64;
+    let chain = linearise_contact_chain(&wr, w, SPEED, &ChainSteps::default()).unwrap();
+    let rc = wr.geometry.rigid_contact(0.0, 1e-9).unwrap().left[0].rolling_radius;
+    eprintln!(
+        "free rolling: simulator V/Ω {:.7} m, contact chain {:.7} m (rigid contact {rc:.7} m)",
+        SPEED / spin,
+        chain.free_rolling_radius
+    );
+    assert!(rel(SPEED / spin, chain.free_rolling_radius) < 1e-5);
+
+    let h = 2e-6;
+    let eq = |y: f64, yaw: f64| equilibrium_at_spin(&wr, y, yaw, w, spin, [0.0; 3]);
+    let (pp, pm) = (eq(h, 0.0), eq(-h, 0.0));
+    let sigma = (pp.roll - pm.roll) / (2.0 * h);
+    let f = |p: &Pose| forces_at_spin(&wr, p, spin);
+    let d = |a: &WheelsetContact, b: &WheelsetContact, step: f64| {
+        [
+            (a.force.y - b.force.y) / (2.0 * step),
+            (a.torque.z - b.torque.z) / (2.0 * step),
+        ]
+    };
+    let dy = d(&f(&pp), &f(&pm), h);
+    let dpsi = d(&f(&eq(0.0, 1e-6)), &f(&eq(0.0, -1e-6)), 1e-6);
+    // Rates about the centred pose, height and roll re-solved with the rates
+    // (the contact carries the creep forces' roll moment, as in the simulator).
+    let ydot = 1e-6 * SPEED;
+    let rate = |r: [f64; 3]| f(&equilibrium_at_spin(&wr, 0.0, 0.0, w, spin, r));
+    let dydot = d(
+        &rate([ydot, sigma * ydot, 0.0]),
+        &rate([-ydot, -sigma * ydot, 0.0]),
+        ydot,
+    );
+    let psidot = 1e-6 * SPEED / 0.75;
+    let dpsidot = d(
+        &rate([0.0, 0.0, psidot]),
+        &rate([0.0, 0.0, -psidot]),
+        psidot,
+    );
+    // The same at the fixed centred pose, with and without σ·M_x (module doc
+    // of sim::stability::contact_chain).
+    let p0 = eq(0.0, 0.0);
+    let fixed_rate = |r: [f64; 3]| f(&Pose { rates: r, ..p0 });
+    let (a, b) = (
+        fixed_rate([ydot, sigma * ydot, 0.0]),
+        fixed_rate([-ydot, -sigma * ydot, 0.0]),
+    );
+    let fy_fixed = (a.force.y - b.force.y) / (2.0 * ydot);
+    let mx_fixed = (a.torque.x - b.torque.x) / (2.0 * ydot);
+    // The roll-moment map κ_y of the chain: the re-solved roll returns the
+    // creep forces' roll moment as κ_y M_x of lateral force.
+    let kappa = chain.terms.roll_moment_map[0];
+    let mapped = fy_fixed + kappa * mx_fixed;
+    eprintln!(
+        "roll-moment map κ_y {kappa:.4e} /m (σ {sigma:.4e}): fixed pose + κ_y dM_x/dẏ {mapped:.5e} vs re-solved {:.5e} N·s/m",
+        dydot[0]
+    );
+    assert!(rel(mapped, dydot[0]) < 1e-3);
+    eprintln!(
+        "lateral creep damping dF_y/dẏ: re-solved roll {:.5e}, fixed pose {fy_fixed:.5e} ({:+.2}%), \
+         fixed pose + σ dM_x/dẏ {:.5e} ({:+.2}%) N·s/m",
+        dydot[0],
+        100.0 * (fy_fixed / dydot[0] - 1.0),
+        fy_fixed + sigma * mx_fixed,
+        100.0 * ((fy_fixed + sigma * mx_fixed) / dydot[0] - 1.0)
+    );
+    let k = [[-dy[0], -dpsi[0]], [-dy[1], -dpsi[1]]];
+    let cv = [
+        [-SPEED * dydot[0], -SPEED * dpsidot[0]],
+        [-SPEED * dydot[1], -SPEED * dpsidot[1]],
+    ];
+    eprintln!(
+        "1360 mm, this file: K {k:?}, C·V {cv:?}, roll slope {sigma:.5e}\n          chain: K {:?}, C·V {:?}, roll slope {:.5e}",
+        chain.terms.stiffness, chain.terms.damping_times_speed, chain.roll_slope
+    );
+    assert!(rel(chain.roll_slope, sigma) < 1e-3);
+    for (a, b) in [
+        (chain.terms.stiffness, k),
+        (chain.terms.damping_times_speed, cv),
+    ] {
+        for r in 0..2 {
+            let scale = b[r][0].abs().max(b[r][1].abs());
+            for c in 0..2 {
+                let e = (a[r][c] - b[r][c]).abs() / scale;
+                assert!(
+                    e < 1e-3,
+                    "[{r}][{c}]: chain {} vs {} ({e:.2e})",
+                    a[r][c],
+                    b[r][c]
+                );
+            }
+        }
+    }
+    // Why issue 8 saw ≈ 1.6 ×: at the spin V/r of the rigid contact (not free
+    // rolling for two patches at different radii) every patch carries a static
+    // longitudinal creepage, and the yaw moment per shift is larger.
+    let (ap, am) = (
+        equilibrium_at_spin(&wr, 0.05e-3, 0.0, w, SPEED / rc, [0.0; 3]),
+        equilibrium_at_spin(&wr, -0.05e-3, 0.0, w, SPEED / rc, [0.0; 3]),
+    );
+    let fixed = |p: &Pose| forces_at_spin(&wr, p, SPEED / rc);
+    eprintln!(
+        "dM_z/dy over ±0.05 mm: spin V/r_rigid {:.4e} N, free rolling {:.4e} N",
+        (fixed(&ap).torque.z - fixed(&am).torque.z) / 1e-4,
+        {
+            let (bp, bm) = (eq(0.05e-3, 0.0), eq(-0.05e-3, 0.0));
+            (f(&bp).torque.z - f(&bm).torque.z) / 1e-4
+        }
+    );
 }

@@ -34,20 +34,36 @@
 //! dependence of f23 φ₀ is negligible: ΔN/N ≈ 1e-4 per 0.05 mm).
 //!
 //! The same vehicle at back-to-back 1360 mm (conicity 0.111 at the centre, as
-//! `bogie`) has a linear critical speed of 293.3 m/s (1056 km/h, bogie-lateral
-//! mode at 9.2 Hz), but the simulator grows at 0.9 V_cr even from 0.05 mm
-//! (it decays at 220 m/s, grows at 235 m/s): at the centre the simulator's
-//! elastic contact loads two patches per wheel (stability_contact_terms.rs),
-//! whose effective conicity is ≈ 1.6 × and creep coefficients ≈ 1.1 × those
-//! of the single rigid-contact point (quasi-static ∂M_z/∂y −8.98e6 vs −5.59e6
-//! N). That check is `#[ignore]`d with this reason.
-
+//! `bogie`) has a rigid-contact linear critical speed of 293.3 m/s, but the
+//! simulator grows at 0.9 × that: at the centre its elastic contact loads two
+//! patches per wheel (stability_contact_terms.rs), which a one-point
+//! rigid-contact linearisation cannot represent. With the wheel/rail terms
+//! linearised from the simulator's own contact chain
+//! (`WheelRailLinearisation::ContactChain`, sim::stability::contact_chain:
+//! yaw moment per shift 1.43 ×, f11 1.08 ×, f22 1.15 × the rigid point's, and
+//! roll moments mapped on the lateral force by the elastic contact's
+//! κ = 8.3e-3 /m instead of the rigid constraint's σ) the linear critical
+//! speed is 228.4 m/s (822 km/h, bogie-lateral mode at 10.4 Hz) and the
+//! issue's check holds with the thresholds and start unchanged: ratio 0.075
+//! at 0.9 V_cr, flange climb at 0.77 s at 1.1 V_cr. From a 0.02 mm start
+//! (inside the range where the simulator's forces are nearly linear) it holds
+//! too: 0.045 and 19.45 (the linear free response: 0.037 and 19.38). The
+//! simulator's own small-amplitude onset lies between 225 and 230 m/s
+//! (envelope ratio 0.84–1.01 at 225 m/s for time steps 0.5, 0.25 and
+//! 0.125 ms, 2.5–2.7 at 230 m/s), bracketing the linear 228.4 m/s.
+//! `bogie` (1360 mm, two patches too) with the contact-chain terms: linear
+//! 85.73 m/s (rigid contact 91.84 m/s); from the issue's 0.5 mm start ratio
+//! 0.004 at 0.9 V_cr (linear free response 0.004), lift-off at 1.1 V_cr.
+//! `crh380a` without yaw dampers (one patch) with the contact-chain terms:
+//! 107.34 m/s (rigid 106.73), envelope ratios 0.409 / 1.359 against the
+//! linear free response's 0.408 / 1.340.
 use nalgebra::{DVector, Vector3};
 use sim::multibody::BodyState;
 use sim::run::Simulation;
 use sim::scenario::Scenario;
 use sim::stability::{
-    GeometryLinearisation, RunningModel, StabilityOptions, critical_speed, running_model,
+    GeometryLinearisation, RunningModel, StabilityOptions, WheelRailLinearisation, critical_speed,
+    running_model,
 };
 use sim::wheel_rail::RigidTrack;
 use vehicle_models::Vehicle;
@@ -248,6 +264,8 @@ struct Case {
     window: f64,
     start: Start,
     geometry: GeometryLinearisation,
+    /// Rigid-contact or contact-chain wheel/rail terms.
+    wheel_rail: WheelRailLinearisation,
     /// Start offset of the wheelsets, m.
     offset_m: f64,
     /// Relative tolerance on simulator envelope ratio / linear free-response
@@ -267,6 +285,7 @@ impl Case {
             geometry: GeometryLinearisation::Range {
                 half_width_m: 0.05e-3,
             },
+            wheel_rail: WheelRailLinearisation::RigidContact,
             offset_m: OFFSET_M,
             compare_linear: None,
             check_thresholds: true,
@@ -280,6 +299,7 @@ fn check(vehicle: &Vehicle, case: Case) {
         window,
         start,
         geometry,
+        wheel_rail,
         offset_m,
         compare_linear,
         check_thresholds,
@@ -287,6 +307,7 @@ fn check(vehicle: &Vehicle, case: Case) {
     let sc = scenario(&vehicle.name, offset_m);
     let opts = StabilityOptions {
         geometry,
+        wheel_rail,
         ..Default::default()
     };
     let (model, lin) = running_model(vehicle, &sc, &opts).unwrap();
@@ -379,10 +400,64 @@ fn crh380a_without_yaw_dampers_symmetric_start_follows_the_linear_free_response(
     );
 }
 
+/// The issue's check at back-to-back 1360 mm with the wheel/rail terms
+/// linearised from the simulator's own contact chain (two patches per wheel).
 #[test]
-#[ignore = "does not hold: at 1360 mm the simulator's elastic contact near the centre is not the rigid-contact linearisation (see the module doc)"]
 fn crh380a_at_back_to_back_1360_decays_below_and_grows_above_the_linear_critical_speed() {
+    check(
+        &crh380a_1360(),
+        Case {
+            wheel_rail: WheelRailLinearisation::contact_chain(),
+            ..Case::issue(3.0, Start::Antisymmetric)
+        },
+    );
+}
+
+/// The same from a 0.02 mm start, inside the range where the simulator's
+/// contact forces are nearly linear (two patches per wheel up to 0.3 mm at
+/// least; the yaw moment per shift changes by 0.3 % up to 0.2 mm).
+#[test]
+fn crh380a_at_back_to_back_1360_from_a_small_start_decays_below_and_grows_above() {
+    check(
+        &crh380a_1360(),
+        Case {
+            wheel_rail: WheelRailLinearisation::contact_chain(),
+            offset_m: 0.02e-3,
+            ..Case::issue(3.0, Start::Antisymmetric)
+        },
+    );
+}
+
+/// `bogie` (also 1360 mm, two patches per wheel at the centre) with the
+/// contact-chain terms.
+#[test]
+fn bogie_with_contact_chain_terms_decays_below_and_grows_above() {
+    let v = vehicle_models::builtin::load("bogie").unwrap();
+    check(
+        &v,
+        Case {
+            wheel_rail: WheelRailLinearisation::contact_chain(),
+            ..Case::issue(4.0, Start::Symmetric)
+        },
+    );
+}
+
+fn crh380a_1360() -> Vehicle {
     let mut v = vehicle_models::builtin::load("crh380a").unwrap();
     v.wheelset_geometry.back_to_back = 1.360;
-    check(&v, Case::issue(3.0, Start::Antisymmetric));
+    v
+}
+/// crh380a as given but without yaw dampers (one patch per wheel) with the
+/// contact-chain terms: the same check, and the simulator's envelope ratios
+/// against the linear free response to 5 %.
+#[test]
+fn crh380a_without_yaw_dampers_with_contact_chain_terms_decays_below_and_grows_above() {
+    check(
+        &crh380a_without_yaw_dampers(),
+        Case {
+            wheel_rail: WheelRailLinearisation::contact_chain(),
+            compare_linear: Some(0.05),
+            ..Case::issue(3.0, Start::Antisymmetric)
+        },
+    );
 }

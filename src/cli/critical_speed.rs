@@ -13,7 +13,12 @@
 //! Contact for both: the default scenario's `[contact]` (S1002 on 60E1 at the
 //! vehicle's rail inclination, G = 82 GPa, ν = 0.28, μ = 0.4); the linear
 //! method uses Kalker's linear creep coefficients and the geometry linearised
-//! harmonically at `--amplitude-mm`.
+//! harmonically at `--amplitude-mm` (`--contact rigid`, the default), or
+//! (`--contact chain`) the wheel/rail forces linearised by central
+//! differences of the simulator's own contact chain with the linear Kalker
+//! law — every elastic patch, as the simulator sees them
+//! (`sim::stability::contact_chain`; `--amplitude-mm` then only sets the
+//! descriptive rigid-contact numbers).
 
 use std::path::PathBuf;
 
@@ -22,8 +27,8 @@ use clap::{Args, ValueEnum};
 use sim::critical_speed::{RampSettings, ramp_down};
 use sim::scenario::Scenario;
 use sim::stability::{
-    GeometryLinearisation, LinearCriticalSpeed, StabilityOptions, critical_speed, root_locus,
-    root_locus_csv, running_model, speed_grid,
+    GeometryLinearisation, LinearCriticalSpeed, StabilityOptions, WheelRailLinearisation,
+    critical_speed, root_locus, root_locus_csv, running_model, speed_grid,
 };
 
 use crate::output::write_atomically;
@@ -37,6 +42,15 @@ pub enum Method {
     Nonlinear,
     /// Both, side by side.
     Both,
+}
+
+/// Where the linear method's wheel/rail forces come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Contact {
+    /// One rigid contact point per wheel (contact tables, Kalker coefficients).
+    Rigid,
+    /// Central differences of the simulator's contact chain (all elastic patches).
+    Chain,
 }
 
 /// Arguments of `railtwin critical-speed`.
@@ -67,6 +81,12 @@ pub struct CriticalSpeedArgs {
     /// in EN 14363 / UIC 518).
     #[arg(long, default_value_t = 3.0)]
     pub amplitude_mm: f64,
+    /// Linear method: wheel/rail linearisation, `rigid` (one rigid contact
+    /// point per wheel) or `chain` (the simulator's elastic contact chain,
+    /// every loaded patch; needed where a wheel runs on two patches, e.g.
+    /// S1002/60E1 at back-to-back 1360 mm).
+    #[arg(long, value_enum, default_value_t = Contact::Rigid)]
+    pub contact: Contact,
     /// Linear method: output folder for root_locus.csv and root_locus.svg.
     #[arg(long, default_value = "out/critical-speed")]
     pub out: PathBuf,
@@ -92,10 +112,19 @@ fn linear(a: &CriticalSpeedArgs) -> Result<LinearCriticalSpeed> {
     let vehicle = vehicle_models::builtin::load(&a.vehicle)?;
     let mut sc = Scenario::default_scenario();
     sc.vehicle = a.vehicle.clone();
+    let wheel_rail = match a.contact {
+        Contact::Rigid => WheelRailLinearisation::RigidContact,
+        Contact::Chain => {
+            // The same creep assumption as the rigid method: Kalker's linear law.
+            sc.contact.creep_law = "linear".into();
+            WheelRailLinearisation::contact_chain()
+        }
+    };
     let opts = StabilityOptions {
         geometry: GeometryLinearisation::Harmonic {
             amplitude_m: a.amplitude_mm * 1e-3,
         },
+        wheel_rail,
         ..Default::default()
     };
     let (model, lin) = running_model(&vehicle, &sc, &opts)?;
@@ -120,10 +149,15 @@ fn linear(a: &CriticalSpeedArgs) -> Result<LinearCriticalSpeed> {
         crit.as_ref().ok(),
     )?;
     let l = &lin[0];
+    let contact = match a.contact {
+        Contact::Rigid => format!("linearised at {:.2} mm amplitude", a.amplitude_mm),
+        Contact::Chain => "linearised from the simulator's contact chain (every elastic patch; \
+             rigid-contact equivalents of its terms follow)"
+            .to_string(),
+    };
     let assumptions = format!(
-        "S1002/60E1 1:40 linearised at {:.2} mm amplitude (conicity {:.4}, contact-angle slope {:.2} rad/m, \
+        "S1002/60E1 1:40 {contact} (conicity {:.4}, contact-angle slope {:.2} rad/m, \
          r0 {:.4} m, b {:.4} m), Kalker linear creep f11 {:.3} MN, f22 {:.3} MN (G {:.0} GPa, nu {:.2}), spin moment neglected",
-        a.amplitude_mm,
         l.conicity,
         l.contact_angle_slope,
         l.rolling_radius,

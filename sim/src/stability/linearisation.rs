@@ -139,6 +139,13 @@ pub struct WheelsetLinearisation {
     /// Hertz semi-axes (a rolling, b lateral) at the static load, m (0 where
     /// the linearisation was given directly).
     pub semi_axes: (f64, f64),
+    /// The wheel/rail terms linearised from the simulator's contact chain
+    /// ([`super::contact_chain`]), or `None` (rigid contact). When present the
+    /// model uses them *instead of* the terms built from `conicity`,
+    /// `contact_angle_slope`, `creep_jacobian` and `centre_height_curvature`;
+    /// those fields then hold the rigid-contact equivalents of the chain's
+    /// terms (see [`super::WheelRailLinearisation::ContactChain`]), for reports.
+    pub wheel_rail: Option<super::contact_chain::WheelRailTerms>,
 }
 
 impl WheelsetLinearisation {
@@ -164,6 +171,7 @@ impl WheelsetLinearisation {
             axle_load: 0.0,
             creep_jacobian: [[-f11, 0.0, 0.0], [0.0, -f22, 0.0], [0.0, 0.0, 0.0]],
             semi_axes: (0.0, 0.0),
+            wheel_rail: None,
         }
     }
 
@@ -201,6 +209,21 @@ impl WheelsetLinearisation {
             if v <= 0.0 {
                 return Err(SimError::invalid(SOURCE, n, format!("{v} m: expected > 0")));
             }
+        }
+        let chain = self.wheel_rail.iter().flat_map(|t| {
+            t.stiffness
+                .iter()
+                .chain(&t.damping_times_speed)
+                .flatten()
+                .copied()
+        });
+        let mut chain = chain;
+        if chain.any(|v| !v.is_finite()) {
+            return Err(SimError::invalid(
+                SOURCE,
+                "wheel_rail",
+                "a contact-chain term is not finite".to_string(),
+            ));
         }
         if self.creep_jacobian.iter().flatten().any(|v| !v.is_finite()) {
             return Err(SimError::invalid(
@@ -312,6 +335,7 @@ pub fn linearise_wheelsets(
                 axle_load: 2.0 * q0,
                 creep_jacobian: jac,
                 semi_axes: (hz.a, hz.b),
+                wheel_rail: None,
             };
             lin.validate()?;
             Ok(lin)

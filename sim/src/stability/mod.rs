@@ -11,6 +11,10 @@
 //!
 //! * [`linearisation`]: the contact of one wheelset linearised from the
 //!   rigid-contact table and Kalker's coefficients;
+//! * [`contact_chain`]: alternatively, the wheel/rail forces of one wheelset
+//!   linearised by central differences of the simulator's own contact chain
+//!   (every elastic patch, the scenario's creep law), option
+//!   [`WheelRailLinearisation::ContactChain`];
 //! * [`model`]: the lateral equations of the vehicle, A(V), eigenvalues, modes;
 //! * [`locus`]: root locus, `root_locus.csv`, critical speed by bracketing and
 //!   Illinois refinement.
@@ -83,7 +87,24 @@
 //! and gravitational (1.86e5 N/m) stiffnesses agree to 2 % and 1.2 %. The
 //! linearisation assumes one contact patch per wheel; where the simulator's
 //! elastic contact loads two at the centre (S1002/60E1 at 1360 mm
-//! back-to-back) the two models differ (sim/tests/stability_twin.rs).
+//! back-to-back) the two models differ (sim/tests/stability_twin.rs), and
+//! [`WheelRailLinearisation::ContactChain`] linearises the simulator's own
+//! contact forces instead ([`contact_chain`]).
+//!
+//! **Contact-chain option** ([`WheelRailLinearisation::ContactChain`],
+//! [`contact_chain`]): instead of the per-wheel rigid-contact terms above
+//! (creep stiffness and damping, W z''), each wheelset's 2 × 2 blocks
+//! K_wr = −∂(Q_y, Q_ψ)/∂(y, ψ) and C_wr·V = −V ∂(Q_y, Q_ψ)/∂(ẏ, ψ̇) are the
+//! central differences of the simulator's own contact chain about the
+//! centred, statically loaded, freely rolling wheelset with height and roll
+//! held quasi-statically; σ is then the roll slope of that elastic equilibrium
+//! and r₀ = V/Ω₀ of free rolling, and roll moments on the wheelset (inertia,
+//! gyroscopic, suspension) reach its y and ψ equations through the elastic
+//! contact's roll-moment map κ instead of the rigid constraint's σ
+//! (generalized forces T_Lᵀ Q with T_L = T but κ in the wheelset roll rows). With one patch per wheel (`crh380a` as
+//! given) it reproduces the rigid-contact terms to 0.5 %; at 1360 mm it sees
+//! both patches (sim/tests/stability_contact_chain.rs, stability_twin.rs).
+//!
 //! Spinning wheelsets add the gyroscopic terms I_x φ̈ − I_y Ω ψ̇ = M_x,
 //! I_z ψ̈ + I_y Ω φ̇ = M_z.
 //!
@@ -125,9 +146,15 @@
 //! gives p² = −K_c/(C_yC_ψ) = −λ/(r₀b): the Klingel oscillation at
 //! f = V/(2π)·√(λ/(r₀ b)), with a relative correction O(m V² p / C_y).
 
+pub mod contact_chain;
 pub mod linearisation;
 pub mod locus;
 pub mod model;
+
+pub use contact_chain::{
+    ChainLinearisation, ChainSteps, QuasiStatic, WheelRailTerms, centred_free_rolling,
+    linearise_contact_chain, quasi_static_at,
+};
 
 pub use linearisation::{
     CreepSlope, GeometryLinearisation, WheelsetLinearisation, linearise_wheelsets,
@@ -143,7 +170,59 @@ use vehicle_models::frames::STANDARD_GRAVITY;
 
 use crate::contact::geometry::WheelsetGeometry;
 use crate::scenario::Scenario;
-use crate::sim_error::SimResult;
+use crate::sim_error::{SimError, SimResult};
+use crate::wheel_rail::WheelRail;
+
+/// Where the linear wheel/rail forces come from.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum WheelRailLinearisation {
+    /// One rigid contact point per wheel: geometry slopes from the
+    /// rigid-contact table ([`StabilityOptions::geometry`]) and Kalker's
+    /// coefficients at the Hertz ellipse of the static load (or the saturated
+    /// slope) — the textbook linearisation of the module doc.
+    #[default]
+    RigidContact,
+    /// Central differences of the simulator's own contact chain
+    /// ([`contact_chain`]): every loaded elastic patch, the scenario's creep
+    /// law, material and friction, about the centred, statically loaded,
+    /// freely rolling wheelset at `reference_speed_mps` (the terms are
+    /// independent of it for the laws of [`crate::contact::creep`]). The
+    /// geometry option is then used only for the descriptive fields of
+    /// [`WheelsetLinearisation`]; `saturated_creep` and `c33` must be left at
+    /// their defaults (the chain uses the scenario's law as the simulator does).
+    ContactChain {
+        /// Speed at which the chain is evaluated, m/s.
+        reference_speed_mps: f64,
+        /// Finite-difference steps.
+        steps: ChainSteps,
+    },
+}
+
+impl WheelRailLinearisation {
+    /// The contact-chain option with the default steps at 100 m/s.
+    ///
+    /// ```
+    /// use sim::scenario::Scenario;
+    /// use sim::stability::{StabilityOptions, WheelRailLinearisation, running_model};
+    /// let mut vehicle = vehicle_models::builtin::load("crh380a").unwrap();
+    /// vehicle.wheelset_geometry.back_to_back = 1.360; // two patches per wheel
+    /// let mut sc = Scenario::default_scenario();
+    /// sc.contact.creep_law = "linear".into();
+    /// let opts = StabilityOptions {
+    ///     wheel_rail: WheelRailLinearisation::contact_chain(),
+    ///     ..Default::default()
+    /// };
+    /// let (model, lin) = running_model(&vehicle, &sc, &opts).unwrap();
+    /// assert!(lin[0].wheel_rail.is_some());
+    /// assert!(model.max_real_part(100.0).unwrap() < 0.0); // stable at 100 m/s
+    /// ```
+    pub fn contact_chain() -> WheelRailLinearisation {
+        WheelRailLinearisation::ContactChain {
+            reference_speed_mps: 100.0,
+            steps: ChainSteps::default(),
+        }
+    }
+}
 
 /// Choices of the linearisation that are not in the scenario.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -156,6 +235,8 @@ pub struct StabilityOptions {
     pub saturated_creep: bool,
     /// User C33 (spin moment); `None`: spin moment neglected.
     pub c33: Option<f64>,
+    /// Rigid-contact (default) or contact-chain wheel/rail terms.
+    pub wheel_rail: WheelRailLinearisation,
 }
 
 impl Default for StabilityOptions {
@@ -164,6 +245,7 @@ impl Default for StabilityOptions {
             geometry: GeometryLinearisation::Harmonic { amplitude_m: 3e-3 },
             saturated_creep: false,
             c33: None,
+            wheel_rail: WheelRailLinearisation::RigidContact,
         }
     }
 }
@@ -205,6 +287,69 @@ pub fn running_model(
         &scenario.material(),
         scenario.contact.friction,
     )?;
+    let lin = match options.wheel_rail {
+        WheelRailLinearisation::RigidContact => lin,
+        WheelRailLinearisation::ContactChain {
+            reference_speed_mps,
+            steps,
+        } => {
+            if options.saturated_creep || options.c33.is_some() {
+                return Err(SimError::invalid(
+                    "stability",
+                    if options.saturated_creep {
+                        "saturated_creep"
+                    } else {
+                        "c33"
+                    },
+                    "not used with the contact-chain linearisation (it takes the scenario's \
+                     creep law as the simulator does): leave it at its default"
+                        .to_string(),
+                ));
+            }
+            let wr = WheelRail {
+                geometry,
+                material: scenario.material(),
+                creep: scenario
+                    .creep_model()
+                    .map_err(|m| SimError::invalid("scenario", "contact.creep_law", m))?,
+                mu: scenario.contact.friction,
+                damping_alpha: 0.0,
+            };
+            lin.iter()
+                .zip(&per_ws)
+                .map(|(l, &q0)| {
+                    let c = linearise_contact_chain(&wr, 2.0 * q0, reference_speed_mps, &steps)?;
+                    Ok(with_chain_terms(l, &c))
+                })
+                .collect::<SimResult<Vec<_>>>()?
+        }
+    };
     let model = RunningModel::new(vehicle, &lin)?;
     Ok((model, lin))
+}
+
+/// `rigid` with the contact-chain terms `c`: the model's roll slope and
+/// spin radius from the chain, and as descriptive equivalents (the rigid
+/// model's relations, module doc, with the rigid half span b):
+/// f22_eq = −K_yψ/2, f11_eq = (C·V)_ψψ/(2b²), λ_eq = K_ψy r/(2 f11_eq b).
+pub fn with_chain_terms(
+    rigid: &WheelsetLinearisation,
+    c: &ChainLinearisation,
+) -> WheelsetLinearisation {
+    let t = &c.terms;
+    let b = rigid.contact_half_span;
+    let r = c.free_rolling_radius;
+    let f22 = -0.5 * t.stiffness[0][1];
+    let f11 = t.damping_times_speed[1][1] / (2.0 * b * b);
+    let mut jac = rigid.creep_jacobian;
+    jac[0][0] = -f11;
+    jac[1][1] = -f22;
+    WheelsetLinearisation {
+        rolling_radius: r,
+        roll_slope: c.roll_slope,
+        conicity: t.stiffness[1][0] * r / (2.0 * f11 * b),
+        creep_jacobian: jac,
+        wheel_rail: Some(c.terms),
+        ..*rigid
+    }
 }

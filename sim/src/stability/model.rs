@@ -40,7 +40,11 @@ impl Mode {
 /// A series damper (yaw damper with its series stiffness) in the lateral coordinates.
 #[derive(Debug, Clone)]
 struct SeriesElement {
+    /// Deflection per reduced coordinate, D T.
     row: DVector<f64>,
+    /// Generalized force per unit element force, T_Lᵀ Dᵀ (= `row` but where
+    /// the element acts on a wheelset with contact-chain terms).
+    force_row: DVector<f64>,
     stiffness: f64,
     damping: f64,
 }
@@ -108,6 +112,11 @@ impl RunningModel {
         // Reduced coordinates and the map T (full = T · reduced).
         let mut names = Vec::new();
         let mut cols: Vec<DVector<f64>> = Vec::new();
+        // The map of generalized forces, T_L: T, except that with contact-chain
+        // terms a roll moment on a wheelset reaches its y and ψ equations with
+        // the elastic contact's roll-moment map (κ_y, κ_ψ) instead of the rigid
+        // constraint's (σ, 0) (super::contact_chain); reduced = T_Lᵀ(full)T.
+        let mut cols_l: Vec<DVector<f64>> = Vec::new();
         let mut lateral_full = vec![false; nf];
         let mut ws_index = Vec::new(); // (wheelset number, body, reduced y, reduced yaw)
         for (bi, b) in vehicle.bodies.iter().enumerate() {
@@ -119,16 +128,24 @@ impl RunningModel {
                 lateral_full[i] = true;
                 let mut col = DVector::zeros(nf);
                 col[i] = 1.0;
-                if let (Some(k), Coord::Y) = (ws_no, c) {
-                    // Wheelset roll follows the lateral shift on the rigid contact.
+                let mut col_l = col.clone();
+                if let Some(k) = ws_no {
                     let ir = dofs.index_of(bi, Coord::Roll).ok_or_else(|| {
                         SimError::Model(format!("wheelset {:?} lacks its roll DOF", b.name))
                     })?;
-                    lateral_full[ir] = true;
-                    col[ir] = lin(k).roll_slope;
+                    let kappa = lin(k).wheel_rail.map(|w| w.roll_moment_map);
+                    if c == Coord::Y {
+                        // Wheelset roll follows the lateral shift on its contact.
+                        lateral_full[ir] = true;
+                        col[ir] = lin(k).roll_slope;
+                        col_l[ir] = kappa.map_or(col[ir], |m| m[0]);
+                    } else if let Some(m) = kappa {
+                        col_l[ir] = m[1];
+                    }
                 }
                 names.push(format!("{}_{}", b.name, c.name()));
                 cols.push(col);
+                cols_l.push(col_l);
             }
             if let Some(k) = ws_no {
                 let n = names.len();
@@ -138,7 +155,8 @@ impl RunningModel {
         let t = DMatrix::from_columns(&cols);
         check_symmetry(&free.k, &free.c, &lateral_full, &free.dofs)?;
         check_restraint(vehicle, &t, &names)?;
-        let project = |a: &DMatrix<f64>| t.transpose() * a * &t;
+        let t_l = DMatrix::from_columns(&cols_l);
+        let project = |a: &DMatrix<f64>| t_l.transpose() * a * &t;
         let m = project(&free.m);
         let c_s = project(&free.c);
         let mut k_s = project(&(&free.k + preload_geometric_stiffness(vehicle, dofs)?));
@@ -157,6 +175,20 @@ impl RunningModel {
             // I_x φ̈ − I_y Ω ψ̇ = M_x, I_z ψ̈ + I_y Ω φ̇ = M_z.
             gyro[(iroll, iyaw)] -= inertia[1] / r0;
             gyro[(iyaw, iroll)] += inertia[1] / r0;
+            if let Some(wr) = &l.wheel_rail {
+                // Terms of the simulator's contact chain, already in the reduced
+                // (y, ψ) coordinates (roll slaved with l.roll_slope): placed on
+                // the full y and yaw entries only, so that T_Lᵀ(·)T returns
+                // them unchanged (super::contact_chain).
+                let ij = [iy, iyaw];
+                for (r, &i) in ij.iter().enumerate() {
+                    for (c, &j) in ij.iter().enumerate() {
+                        k_c[(i, j)] += wr.stiffness[r][c];
+                        c_c[(i, j)] += wr.damping_times_speed[r][c];
+                    }
+                }
+                continue;
+            }
             let rot = dofs.rotation_jacobian(bi);
             for side in [1.0f64, -1.0] {
                 let delta = side * l.contact_angle;
@@ -211,6 +243,7 @@ impl RunningModel {
             .filter(|s| s.damping > 0.0)
             .map(|s| SeriesElement {
                 row: t.transpose() * &s.row,
+                force_row: t_l.transpose() * &s.row,
                 stiffness: s.series_stiffness,
                 damping: s.damping,
             })
@@ -253,15 +286,25 @@ impl RunningModel {
         let mut k = &self.k_suspension + &self.k_creep;
         let c = &self.c_suspension + &self.c_creep_v / speed_mps + &self.gyro_per_v * speed_mps;
         for s in &self.series {
-            k += s.stiffness * &s.row * s.row.transpose();
+            k += s.stiffness * &s.force_row * s.row.transpose();
         }
-        let minv = DMatrix::from_diagonal(&self.m.diagonal().map(|v| 1.0 / v));
+        let diagonal = (0..n).all(|i| (0..n).all(|j| i == j || self.m[(i, j)] == 0.0));
+        let minv = if diagonal {
+            DMatrix::from_diagonal(&self.m.diagonal().map(|v| 1.0 / v))
+        } else {
+            // Contact-chain roll-moment maps couple the wheelset's y and ψ
+            // inertia slightly (κ_ψ σ I_x).
+            self.m
+                .clone()
+                .try_inverse()
+                .ok_or_else(|| SimError::Model("the reduced mass matrix is singular".to_string()))?
+        };
         let mut a = DMatrix::zeros(2 * n + ns, 2 * n + ns);
         a.view_mut((0, n), (n, n)).fill_with_identity();
         a.view_mut((n, 0), (n, n)).copy_from(&(-&minv * k));
         a.view_mut((n, n), (n, n)).copy_from(&(-&minv * c));
         for (j, s) in self.series.iter().enumerate() {
-            let col = &minv * &s.row * s.stiffness;
+            let col = &minv * &s.force_row * s.stiffness;
             a.view_mut((n, 2 * n + j), (n, 1)).copy_from(&col);
             let rate = s.stiffness / s.damping;
             let r = s.row.transpose() * rate;
@@ -274,8 +317,16 @@ impl RunningModel {
     /// Eigenvalues of A(V) (all of them, conjugates included).
     pub fn eigenvalues(&self, speed_mps: f64) -> SimResult<Vec<Complex<f64>>> {
         let a = self.state_matrix(speed_mps)?;
-        let ev = a.complex_eigenvalues();
-        if ev.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
+        let finite =
+            |ev: &DVector<Complex<f64>>| ev.iter().all(|z| z.re.is_finite() && z.im.is_finite());
+        let mut ev = a.complex_eigenvalues();
+        if !finite(&ev) {
+            // nalgebra's Schur iteration has no balancing and can fail on the
+            // widely scaled A(V) (wheelset creep terms ≈ 1e7 beside car-body
+            // terms ≈ 1); retry on the balanced matrix (same eigenvalues).
+            ev = balanced(a).complex_eigenvalues();
+        }
+        if !finite(&ev) {
             return Err(SimError::Model(format!(
                 "the eigenvalue solver failed at {speed_mps} m/s (non-finite eigenvalue)"
             )));
@@ -380,6 +431,53 @@ impl RunningModel {
             dominant,
         })
     }
+}
+
+/// `a` balanced by a diagonal similarity D⁻¹ a D with powers of two (exact
+/// in floating point), so that each row and column have comparable norms
+/// (Osborne 1960; Parlett & Reinsch, "Balancing a matrix for calculation of
+/// eigenvalues and eigenvectors", Numer. Math. 13, 1969): the eigenvalues are
+/// those of `a`, the Schur iteration better conditioned.
+fn balanced(mut a: DMatrix<f64>) -> DMatrix<f64> {
+    const RADIX: f64 = 2.0;
+    let n = a.nrows();
+    for _ in 0..100 {
+        let mut done = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0f64, 0.0f64);
+            for j in 0..n {
+                if j != i {
+                    c += a[(j, i)].abs();
+                    r += a[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            while c < r / RADIX {
+                f *= RADIX;
+                c *= RADIX * RADIX;
+            }
+            while c > r * RADIX {
+                f /= RADIX;
+                c /= RADIX * RADIX;
+            }
+            // Scale only when it reduces the row+column norm noticeably.
+            if (c + r) / f < 0.95 * s {
+                done = false;
+                for j in 0..n {
+                    a[(i, j)] /= f;
+                    a[(j, i)] *= f;
+                }
+            }
+        }
+        if done {
+            break;
+        }
+    }
+    a
 }
 
 /// Geometric stiffness of the static forces that the suspension elements and
@@ -508,4 +606,44 @@ fn check_restraint(vehicle: &Vehicle, t: &DMatrix<f64>, names: &[String]) -> Sim
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Balancing is a similarity: the eigenvalues of a badly scaled matrix with
+    /// known eigenvalues (S⁻¹ U S, U upper triangular with diagonal 1…4,
+    /// S = diag(1, 1e4, 1e-4, 1e8)) are kept, and the row/column norms evened.
+    #[test]
+    fn balancing_keeps_the_eigenvalues_and_evens_the_norms() {
+        let u = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                1.0, 2.0, 3.0, 4.0, 0.0, 2.0, 5.0, 6.0, 0.0, 0.0, 3.0, 7.0, 0.0, 0.0, 0.0, 4.0,
+            ],
+        );
+        let sc = [1.0, 1e4, 1e-4, 1e8];
+        let a = DMatrix::from_fn(4, 4, |i, j| u[(i, j)] * sc[j] / sc[i]);
+        let b = balanced(a.clone());
+        let mut ev: Vec<f64> = b.complex_eigenvalues().iter().map(|z| z.re).collect();
+        ev.sort_by(|x, y| x.partial_cmp(y).unwrap());
+        for (k, e) in ev.iter().enumerate() {
+            assert!((e - (k + 1) as f64).abs() < 1e-9, "{ev:?}");
+        }
+        let spread = |m: &DMatrix<f64>| {
+            let norms: Vec<f64> = (0..4)
+                .map(|i| m.row(i).abs().sum() + m.column(i).abs().sum())
+                .collect();
+            norms.iter().cloned().fold(0.0, f64::max)
+                / norms.iter().cloned().fold(f64::INFINITY, f64::min)
+        };
+        assert!(
+            spread(&b) < 1e-3 * spread(&a),
+            "{} vs {}",
+            spread(&b),
+            spread(&a)
+        );
+    }
 }
