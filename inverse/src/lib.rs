@@ -47,5 +47,5 @@ pub use model::{ContinuousModel, Scaling};
 pub use problem::{DummyDisplacements, InitialState, Problem, Weights};
 pub use solver::{
     CostTerms, Method, Solution, SolveOptions, pearson_gamma, reconstruct_outputs, relative_error,
-    solve,
+    solve, solve_with_combination_sigma,
 };

@@ -1422,8 +1422,17 @@ pub(crate) fn fit_and_cost(
 
 /// Forward covariance pass: posterior standard deviation of each scaled force
 /// (m x N) and the influence-matrix trace `tr H = Σ_n tr(λ1 [Gz J] Cov[z_n; f_n] [Gz J]ᵀ)`
-/// (REFERENCE-inverse §3, GCV). Needs the W_n⁻¹ of the backward pass.
-pub(crate) fn covariance(lq: &Lq, bw: &Backward, p1: &DMatrix<f64>) -> Result<(DMatrix<f64>, f64)> {
+/// (REFERENCE-inverse §3, GCV); with `combos = (E, F)` (q x nz, q x m, scaled
+/// coordinates) also the standard deviation of each combination `E z_n + F f_n`
+/// (q x N): `Var = diag(E P Eᵀ − E P Kᵀ Fᵀ − F K P Eᵀ + F Cov f Fᵀ)`, since
+/// `f_n | z_n ~ N(k_n − K_n z_n, W_n⁻¹)` gives `Cov(z_n, f_n) = −P_n K_nᵀ`.
+/// Needs the W_n⁻¹ of the backward pass.
+pub(crate) fn covariance(
+    lq: &Lq,
+    bw: &Backward,
+    p1: &DMatrix<f64>,
+    combos: Option<(&DMatrix<f64>, &DMatrix<f64>)>,
+) -> Result<(DMatrix<f64>, f64, Option<DMatrix<f64>>)> {
     let (nz, m, p, nn) = (lq.nz, lq.m, lq.p, lq.n_steps);
     let mut pm = p1.clone();
     let mut pnew = DMatrix::zeros(nz, nz);
@@ -1439,6 +1448,11 @@ pub(crate) fn covariance(lq: &Lq, bw: &Backward, p1: &DMatrix<f64>) -> Result<(D
     let mut jc = DMatrix::zeros(p, m);
     let mut sig = DMatrix::zeros(m, nn);
     let mut trace = 0.0;
+    let q = combos.map_or(0, |(e, _)| e.nrows());
+    let mut csig = DMatrix::zeros(q, nn);
+    let mut ep = DMatrix::zeros(q, nz); // E P
+    let mut fk = DMatrix::zeros(q, nz); // F K P
+    let mut fc = DMatrix::zeros(q, m); // F Cov f
     for n in 0..nn {
         let k = bw.gain(lq, n);
         let wi = bw.winv(lq, n).ok_or_else(|| InverseError::Invalid {
@@ -1450,6 +1464,16 @@ pub(crate) fn covariance(lq: &Lq, bw: &Backward, p1: &DMatrix<f64>) -> Result<(D
         gemm(mat_mut(&mut covf), 1.0, mat(&kp), mat(&k).transpose(), true);
         for i in 0..m {
             sig[(i, n)] = covf[(i, i)].max(0.0).sqrt();
+        }
+        if let Some((e, f)) = combos {
+            gemm(mat_mut(&mut ep), 1.0, mat(e), mat(&pm), false);
+            gemm(mat_mut(&mut fk), 1.0, mat(f), mat(&kp), false);
+            gemm(mat_mut(&mut fc), 1.0, mat(f), mat(&covf), false);
+            for r in 0..q {
+                let v = ep.row(r).dot(&e.row(r)) - 2.0 * fk.row(r).dot(&e.row(r))
+                    + fc.row(r).dot(&f.row(r));
+                csig[(r, n)] = v.max(0.0).sqrt();
+            }
         }
         // output covariance: Gz P Gzᵀ − Gz (KP)ᵀ Jᵀ − J (KP) Gzᵀ + J Covf Jᵀ
         gemm(mat_mut(&mut gp), 1.0, mat(&lq.gz), mat(&pm), false);
@@ -1508,7 +1532,7 @@ pub(crate) fn covariance(lq: &Lq, bw: &Backward, p1: &DMatrix<f64>) -> Result<(D
         );
         symmetrize_into(&pnew, &mut pm);
     }
-    Ok((sig, trace))
+    Ok((sig, trace, combos.map(|_| csig)))
 }
 
 /// Steady-state gain K∞ from the Riccati fixed point, by the structure-preserving

@@ -198,21 +198,98 @@ fn solve_dp(
     opts: &SolveOptions,
     steady: Option<lq::SteadyTarget>,
 ) -> Result<Solution> {
+    Ok(solve_dp_combos(problem, lq, opts, steady, None)?.0)
+}
+
+/// [`solve_dp`], with σ of the scaled combinations `combos` when given.
+fn solve_dp_combos(
+    problem: &Problem,
+    lq: &Lq,
+    opts: &SolveOptions,
+    steady: Option<lq::SteadyTarget>,
+    combos: Option<(&DMatrix<f64>, &DMatrix<f64>)>,
+) -> Result<(Solution, Option<DMatrix<f64>>)> {
     let bw = lq::backward(lq, opts.sigma, steady)?;
     let (z1, p1, prior) = lq::initial_state(lq, &bw);
     let (zs, fs, cost) = lq::forward(lq, &bw, &z1, prior);
     let value = z1.dot(&(&bw.r1 * &z1)) + z1.dot(&bw.s1) + bw.q1 + prior;
-    let (sigma, trace) = if opts.sigma {
-        let (s, t) = lq::covariance(lq, &bw, &p1)?;
-        (Some(s), Some(t))
+    let (sigma, trace, csig) = if opts.sigma {
+        let (s, t, c) = lq::covariance(lq, &bw, &p1, combos)?;
+        (Some(s), Some(t), c)
     } else {
-        (None, None)
+        (None, None, None)
     };
     let mut sol = assemble(problem, lq, opts.method, &zs, &fs, sigma, cost)?;
     sol.value_function = Some(value);
     sol.influence_trace = trace;
     sol.exact_tail_steps = Some(bw.exact_steps(lq));
-    Ok(sol)
+    Ok((sol, csig))
+}
+
+/// [`solve`] with ±σ (`dp` or `dp-steady`), and also the posterior standard
+/// deviation of the linear combinations `e·x_n + f·f_n` of the states and
+/// forces at every step (q x N, physical units): row r of `e` (q x
+/// n_states) and of `f` (q x n_inputs) define combination r. Examples: the
+/// sum of two wheel forces (`e = 0`, `f` = two ones), a force of a
+/// shaping-filter model that lives partly in the states, or a model output
+/// `G x + J f` (virtual sensing). Same smoother view as [`Solution::sigma`]
+/// (REFERENCE-inverse §1.7); the states are the solver-form states of the
+/// model (for FOH the `ξ` coordinates).
+pub fn solve_with_combination_sigma(
+    problem: &Problem,
+    method: Method,
+    e: &DMatrix<f64>,
+    f: &DMatrix<f64>,
+) -> Result<(Solution, DMatrix<f64>)> {
+    let (n, m) = (problem.model.n_states(), problem.model.n_inputs());
+    if e.ncols() != n || f.ncols() != m || e.nrows() != f.nrows() {
+        return Err(crate::error::InverseError::Invalid {
+            field: "combinations".into(),
+            reason: format!(
+                "e is {}x{} and f is {}x{}; expected q x {n} and q x {m}",
+                e.nrows(),
+                e.ncols(),
+                f.nrows(),
+                f.ncols()
+            ),
+        });
+    }
+    let opts = SolveOptions::with_sigma(method);
+    let steady = match method {
+        Method::Dp => None,
+        Method::DpSteady { gain_tol } => Some(lq::SteadyTarget {
+            k_inf: None,
+            tol: gain_tol,
+        }),
+        other => {
+            return Err(crate::error::InverseError::Invalid {
+                field: "method".into(),
+                reason: format!("combination σ is implemented for dp and dp-steady, not {other:?}"),
+            });
+        }
+    };
+    let lq = Lq::from_problem(problem)?;
+    // scaled coordinates: x = S_x x_s, f = S_f f_s; z = [x; f_{n−1}] pads e
+    let s = &problem.scaling;
+    let q = e.nrows();
+    let mut es = DMatrix::zeros(q, lq.nz);
+    for r in 0..q {
+        for c in 0..n {
+            es[(r, c)] = e[(r, c)] * s.state[c];
+        }
+    }
+    let mut fs = f.clone();
+    for r in 0..q {
+        for c in 0..m {
+            fs[(r, c)] *= s.input[c];
+        }
+    }
+    let (sol, csig) = solve_dp_combos(problem, &lq, &opts, steady, Some((&es, &fs)))?;
+    let csig = csig.ok_or_else(|| crate::error::InverseError::Invalid {
+        field: "combinations".into(),
+        reason: "the covariance pass returned no combination σ".into(),
+    })?;
+    Ok((sol, csig))
 }
 
 /// Turn scaled z-trajectories into a physical [`Solution`].

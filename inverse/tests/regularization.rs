@@ -241,3 +241,61 @@ fn corner_next_to_a_stationary_stretch_is_not_on_the_boundary() {
     let el = err_at(&pr, &f, lc.corner);
     assert!(el <= 1.5 * eb, "L-curve {el} vs best {eb}");
 }
+
+#[test]
+fn combination_sigma_equals_batch() {
+    // the combinations e·x_n + f·f_n = G x_n + J f_n are the fitted outputs;
+    // the dense batch gives their covariance A H⁻¹ Aᵀ (A: outputs of θ = [f; x1])
+    for (accel, diff, free) in [
+        (true, None, false),
+        (true, Some(3e-7), false),
+        (true, None, true),
+    ] {
+        let (mut pr, _) = noisy(2e6, accel, &[0, 1], 80, 0.05, 5);
+        pr = pr.with_lambda_factor(1e-8);
+        if let Some(d) = diff {
+            pr.weights.lambda_diff = Some(&pr.weights.lambda2 * (d / 1e-8));
+        }
+        if free {
+            let n = pr.model.n_states();
+            pr.initial = InitialState::Free {
+                mean: DVector::zeros(n),
+                information: DMatrix::identity(n, n) * 1e2,
+            };
+        }
+        let (e, f) = (pr.model.g.clone(), pr.model.j.clone());
+        let (sol, cs) = solve_with_combination_sigma(&pr, Method::Dp, &e, &f).unwrap();
+        let (sol_s, cs_s) = solve_with_combination_sigma(&pr, Method::dp_steady(), &e, &f).unwrap();
+        let b = batch_system(&pr);
+        let cov = b.hess.clone().try_inverse().unwrap();
+        let cy = &b.a * &cov * b.a.transpose();
+        let p = pr.model.n_outputs();
+        let (mut emax, mut esteady): (f64, f64) = (0.0, 0.0);
+        for i in 0..pr.n_steps() {
+            for r in 0..p {
+                let sb = cy[(p * i + r, p * i + r)].sqrt();
+                emax = emax.max((cs[(r, i)] - sb).abs() / sb);
+                esteady = esteady.max((cs_s[(r, i)] - sb).abs() / sb);
+            }
+        }
+        eprintln!(
+            "diff {diff:?} free {free}: combination σ vs batch {emax:e} (dp-steady {esteady:e})"
+        );
+        assert!(emax < 1e-7, "{emax:e}");
+        assert!(esteady < 1e-7, "{esteady:e}");
+        // the forces' own σ are unchanged by asking for combinations
+        let plain = solve(&pr, &SolveOptions::with_sigma(Method::Dp)).unwrap();
+        assert_eq!(plain.sigma, sol.sigma);
+        let df = (&plain.forces - &sol_s.forces).amax() / plain.forces.amax();
+        assert!(df < 1e-6, "dp-steady forces vs dp: {df:e}");
+    }
+    // bad shapes are refused
+    let (pr, _) = noisy(2e6, true, &[0, 1], 20, 0.05, 5);
+    let e = DMatrix::zeros(1, 3);
+    let f = DMatrix::zeros(1, 1);
+    assert!(solve_with_combination_sigma(&pr, Method::Dp, &e, &f).is_err());
+    assert!(
+        solve_with_combination_sigma(&pr, Method::Akf, &pr.model.g.clone(), &pr.model.j.clone())
+            .is_err()
+    );
+}

@@ -726,14 +726,26 @@ pub fn identify(
     dt: f64,
     settings: &IdentifySettings,
 ) -> Result<Identification> {
-    let id = identify_white(vehicle, sensors, dt, settings)?;
     match &settings.force_prior {
-        ForcePrior::White => Ok(id),
+        ForcePrior::White => identify_white(vehicle, sensors, dt, settings),
         ForcePrior::Autoregressive {
             order,
             held_out,
             cv_grid,
-        } => with_ar_prior(id, *order, held_out, *cv_grid, settings.lambda_window_s),
+        } => {
+            // the white pass only feeds the AR fit: no σ there
+            let mut white = settings.clone();
+            white.sigma = false;
+            let id = identify_white(vehicle, sensors, dt, &white)?;
+            with_ar_prior(
+                id,
+                *order,
+                held_out,
+                *cv_grid,
+                settings.lambda_window_s,
+                settings.sigma,
+            )
+        }
     }
 }
 
@@ -924,12 +936,36 @@ pub fn identify_once(
     } else {
         SolveOptions::new(method)
     };
-    let sol = solve(&problem, &opts).context("identification")?;
-    // σ of the wheelset sums: the same cost in sum/difference coordinates
-    let sum_sigma = if want_sigma {
-        sum_sigmas(&problem, &twin, opts)?
+    let pairs = wheel_pairs(&twin.model.input_names);
+    let (sol, sum_sigma) = if want_sigma
+        && !pairs.is_empty()
+        && matches!(settings.method, MethodName::Dp | MethodName::DpSteady)
+    {
+        // σ of the wheelset sums Q_L + Q_R in the same covariance pass
+        let m = problem.model.n_inputs();
+        let mut f = DMatrix::zeros(pairs.len(), m);
+        for (k, (l, r, _)) in pairs.iter().enumerate() {
+            f[(k, *l)] = 1.0;
+            f[(k, *r)] = 1.0;
+        }
+        let e = DMatrix::zeros(pairs.len(), problem.model.n_states());
+        let (sol, cs) = inverse::solve_with_combination_sigma(&problem, method, &e, &f)
+            .context("identification")?;
+        let sums = pairs
+            .iter()
+            .enumerate()
+            .map(|(k, (_, _, ws))| (ws.clone(), cs.row(k).iter().copied().collect()))
+            .collect();
+        (sol, sums)
     } else {
-        Vec::new()
+        let sol = solve(&problem, &opts).context("identification")?;
+        // σ of the wheelset sums: the same cost in sum/difference coordinates
+        let sums = if want_sigma {
+            sum_sigmas(&problem, &twin, opts)?
+        } else {
+            Vec::new()
+        };
+        (sol, sums)
     };
     let t_solve = t1.elapsed().as_secs_f64();
     let trimmed_end = report
@@ -977,6 +1013,7 @@ fn with_ar_prior(
     held_out: &[String],
     cv_grid: (f64, f64, usize),
     window_s: f64,
+    sigma: bool,
 ) -> Result<Identification> {
     use super::force_prior::{ar_problem, cross_validate, yule_walker};
     let t0 = Instant::now();
@@ -1021,17 +1058,49 @@ fn with_ar_prior(
     let (lambda, cv) =
         cross_validate(&windowed, &held, cv_grid, 2).context("cross-validation of the AR prior")?;
     let pr = problem.with_lambda_factor(lambda);
-    let sol = solve(&pr, &SolveOptions::new(Method::dp_steady())).context("identification")?;
     let nt = pr.model.n_states();
+    let pairs = wheel_pairs(&id.twin.model.input_names);
+    // each force f = C ξ + w and each wheelset sum, as combinations of the
+    // augmented states and the innovations: their posterior σ
+    let (sol, combo_sigma) = if sigma {
+        let q = m + pairs.len();
+        let mut e = DMatrix::zeros(q, nt);
+        let mut f = DMatrix::zeros(q, m);
+        for i in 0..m {
+            e.view_mut((i, n), (1, nt - n)).copy_from(&c.row(i));
+            f[(i, i)] = 1.0;
+        }
+        for (k, (l, r, _)) in pairs.iter().enumerate() {
+            let row = m + k;
+            let cs = c.row(*l) + c.row(*r);
+            e.view_mut((row, n), (1, nt - n)).copy_from(&cs);
+            f[(row, *l)] = 1.0;
+            f[(row, *r)] = 1.0;
+        }
+        let (sol, cs) = inverse::solve_with_combination_sigma(&pr, Method::dp_steady(), &e, &f)
+            .context("identification with σ")?;
+        (sol, Some(cs))
+    } else {
+        let sol = solve(&pr, &SolveOptions::new(Method::dp_steady())).context("identification")?;
+        (sol, None)
+    };
     let forces = &c * sol.states.rows(n, nt - n) + &sol.forces;
     let physical = Solution {
         forces,
         states: sol.states.rows(0, n).into_owned(),
-        sigma: None,
+        sigma: combo_sigma.as_ref().map(|cs| cs.rows(0, m).into_owned()),
         ..sol.clone()
     };
     let keep = id.t.len();
-    id.forces = force_channels(&id.twin, &physical, keep, &[]);
+    let sum_sigma: Vec<(String, Vec<f64>)> = match &combo_sigma {
+        Some(cs) => pairs
+            .iter()
+            .enumerate()
+            .map(|(k, (_, _, ws))| (ws.clone(), cs.row(m + k).iter().copied().collect()))
+            .collect(),
+        None => Vec::new(),
+    };
+    id.forces = force_channels(&id.twin, &physical, keep, &sum_sigma);
     id.reconstructed = reconstruct(&id.twin, &physical, keep)?;
     id.states = physical.states.columns(0, keep).into_owned();
     id.cost = sol.cost;
@@ -1101,7 +1170,10 @@ fn sum_sigmas(
     if let Some(d) = &problem.weights.lambda_diff {
         pr.weights.lambda_diff = Some(t.transpose() * d * &t);
     }
-    let pr = Problem::new(pr.model, pr.y, pr.u, pr.weights, pr.initial)?;
+    let mut pr = Problem::new(pr.model, pr.y, pr.u, pr.weights, pr.initial)?;
+    if let Some(d) = &problem.dummy {
+        pr = pr.with_dummy_displacements(d.clone())?;
+    }
     let sol = solve(&pr, &opts).context("σ of the wheelset sums")?;
     let sg = sol
         .sigma
