@@ -315,6 +315,36 @@ fn lab_case_virtual_sensing_reaches_the_study() {
     // and without the band limit too (the plain definition)
     let g_raw = gamma(&raw);
     assert!(g_raw >= STUDY_VIRTUAL, "unfiltered γ {g_raw}");
+    // ±σ with the AR prior (σ of f = Cξ + w, inverse::solve_with_combination_sigma,
+    // checked against the dense batch in inverse/tests/regularization.rs):
+    // every wheelset sum has a finite positive σ, well below the force's own
+    // scatter
+    for ch in id.forces.iter().filter(|c| c.name.starts_with("P_")) {
+        let sig = ch
+            .sigma
+            .as_ref()
+            .unwrap_or_else(|| panic!("{}: no σ", ch.name));
+        assert!(sig.iter().all(|v| v.is_finite() && *v > 0.0), "{}", ch.name);
+        let mean = ch.values.iter().sum::<f64>() / ch.values.len() as f64;
+        let sd = (ch.values.iter().map(|v| (v - mean).powi(2)).sum::<f64>()
+            / ch.values.len() as f64)
+            .sqrt();
+        let med = median(sig);
+        let white = s.id.forces.iter().find(|c| c.name == ch.name).unwrap();
+        let med_white = median(white.sigma.as_ref().unwrap());
+        println!(
+            "{}: median σ {med:.1} N (white prior {med_white:.1} N), force std {sd:.1} N",
+            ch.name
+        );
+        assert!(med < 0.2 * sd, "{}: σ {med} vs std {sd}", ch.name);
+        assert!(med < med_white, "{}: σ {med} vs white {med_white}", ch.name);
+    }
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut w = v.to_vec();
+    w.sort_by(f64::total_cmp);
+    w[w.len() / 2]
 }
 
 #[test]
