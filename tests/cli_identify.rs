@@ -85,10 +85,39 @@ fn identify_writes_the_contract_files_and_the_problem() {
     for n in ["Q_w1L_N", "Q_w4R_N", "P_ws2_N", "H_ws3_N"] {
         assert!(h.iter().any(|c| c == n), "{n} missing from {h:?}");
     }
-    // reconstructed.csv has the sensor names of sensors.csv
+    // reconstructed.csv has the sensor names of sensors.csv, each followed
+    // by its posterior σ
     let sensors = header(&run.join("sensors.csv"));
     let rec = header(&out.join("reconstructed.csv"));
-    assert!(rec[1..].iter().all(|c| sensors.contains(c)), "{rec:?}");
+    for pair in rec[1..].chunks(2) {
+        assert!(sensors.contains(&pair[0]), "{rec:?}");
+        assert_eq!(pair[1], format!("{}_sigma", pair[0]));
+    }
+    // the posterior σ of a measured channel's fit never exceeds that
+    // channel's noise σ (Cov ŷ = A H⁻¹ Aᵀ ≤ A (AᵀWA)⁻¹ Aᵀ, whose weighted
+    // diagonal is at most 1)
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let w = &summary["identification"]["weights"];
+    let measured: Vec<String> = serde_json::from_value(w["measured_channels"].clone()).unwrap();
+    let noise: Vec<f64> = serde_json::from_value(w["noise_std"].clone()).unwrap();
+    let text = std::fs::read_to_string(out.join("reconstructed.csv")).unwrap();
+    let mut checked = 0;
+    for (ch, sd) in measured.iter().zip(&noise) {
+        let col = rec
+            .iter()
+            .position(|c| *c == format!("{ch}_sigma"))
+            .unwrap();
+        for line in text.lines().skip(1) {
+            let v: f64 = line.split(',').nth(col).unwrap().parse().unwrap();
+            assert!(
+                v > 0.0 && v <= sd * (1.0 + 1e-9),
+                "{ch}: σ_fit {v} vs noise {sd}"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 1000, "{checked}");
     // lcurve.csv: one chosen row at the given λ
     let lc = std::fs::read_to_string(out.join("lcurve.csv")).unwrap();
     assert_eq!(

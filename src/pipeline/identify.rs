@@ -632,6 +632,9 @@ pub struct Identification {
     pub forces: Vec<ForceChannel>,
     /// Reconstructed accelerometer outputs (every sensor of the vehicle): name, values.
     pub reconstructed: Vec<(String, Vec<f64>)>,
+    /// Posterior σ of each reconstructed output (same order), when computed
+    /// (`dp`/`dp-steady` with σ); empty otherwise. Noise-only, as the forces' σ.
+    pub reconstructed_sigma: Vec<(String, Vec<f64>)>,
     /// The L-curve, when λ was chosen automatically.
     pub lcurve: Option<LCurve>,
     /// λ used.
@@ -937,36 +940,41 @@ pub fn identify_once(
         SolveOptions::new(method)
     };
     let pairs = wheel_pairs(&twin.model.input_names);
-    let (sol, sum_sigma) = if want_sigma
-        && !pairs.is_empty()
-        && matches!(settings.method, MethodName::Dp | MethodName::DpSteady)
-    {
-        // σ of the wheelset sums Q_L + Q_R in the same covariance pass
-        let m = problem.model.n_inputs();
-        let mut f = DMatrix::zeros(pairs.len(), m);
-        for (k, (l, r, _)) in pairs.iter().enumerate() {
-            f[(k, *l)] = 1.0;
-            f[(k, *r)] = 1.0;
-        }
-        let e = DMatrix::zeros(pairs.len(), problem.model.n_states());
-        let (sol, cs) = inverse::solve_with_combination_sigma(&problem, method, &e, &f)
-            .context("identification")?;
-        let sums = pairs
-            .iter()
-            .enumerate()
-            .map(|(k, (_, _, ws))| (ws.clone(), cs.row(k).iter().copied().collect()))
-            .collect();
-        (sol, sums)
-    } else {
-        let sol = solve(&problem, &opts).context("identification")?;
-        // σ of the wheelset sums: the same cost in sum/difference coordinates
-        let sums = if want_sigma {
-            sum_sigmas(&problem, &twin, opts)?
+    let mut reconstructed_sigma = Vec::new();
+    let (sol, sum_sigma) =
+        if want_sigma && matches!(settings.method, MethodName::Dp | MethodName::DpSteady) {
+            // in the same covariance pass: σ of the wheelset sums Q_L + Q_R and
+            // of every reconstructed output G x + J f of the twin
+            let (m, n) = (problem.model.n_inputs(), problem.model.n_states());
+            let np = pairs.len();
+            let no = twin.model.output_names.len();
+            let mut e = DMatrix::zeros(np + no, n);
+            let mut f = DMatrix::zeros(np + no, m);
+            for (k, (l, r, _)) in pairs.iter().enumerate() {
+                f[(k, *l)] = 1.0;
+                f[(k, *r)] = 1.0;
+            }
+            e.rows_mut(np, no).copy_from(&twin.model.g);
+            f.rows_mut(np, no).copy_from(&twin.model.j);
+            let (sol, cs) = inverse::solve_with_combination_sigma(&problem, method, &e, &f)
+                .context("identification")?;
+            let sums = pairs
+                .iter()
+                .enumerate()
+                .map(|(k, (_, _, ws))| (ws.clone(), cs.row(k).iter().copied().collect()))
+                .collect();
+            reconstructed_sigma = output_sigma(&twin, &cs.rows(np, no).into_owned());
+            (sol, sums)
         } else {
-            Vec::new()
+            let sol = solve(&problem, &opts).context("identification")?;
+            // σ of the wheelset sums: the same cost in sum/difference coordinates
+            let sums = if want_sigma {
+                sum_sigmas(&problem, &twin, opts)?
+            } else {
+                Vec::new()
+            };
+            (sol, sums)
         };
-        (sol, sums)
-    };
     let t_solve = t1.elapsed().as_secs_f64();
     let trimmed_end = report
         .relative_degree
@@ -977,10 +985,14 @@ pub fn identify_once(
     let keep = n_steps - trimmed_end;
     let forces = force_channels(&twin, &sol, keep, &sum_sigma);
     let reconstructed = reconstruct(&twin, &sol, keep)?;
+    for (_, v) in &mut reconstructed_sigma {
+        v.truncate(keep);
+    }
     Ok(Identification {
         t: sensors.t[..keep].to_vec(),
         forces,
         reconstructed,
+        reconstructed_sigma,
         lcurve,
         lambda,
         report,
@@ -1062,8 +1074,9 @@ fn with_ar_prior(
     let pairs = wheel_pairs(&id.twin.model.input_names);
     // each force f = C ξ + w and each wheelset sum, as combinations of the
     // augmented states and the innovations: their posterior σ
+    let no = id.twin.model.output_names.len();
     let (sol, combo_sigma) = if sigma {
-        let q = m + pairs.len();
+        let q = m + pairs.len() + no;
         let mut e = DMatrix::zeros(q, nt);
         let mut f = DMatrix::zeros(q, m);
         for i in 0..m {
@@ -1077,6 +1090,13 @@ fn with_ar_prior(
             f[(row, *l)] = 1.0;
             f[(row, *r)] = 1.0;
         }
+        // the outputs G x + J f = G x + J C ξ + J w
+        let r0 = m + pairs.len();
+        let g = &id.twin.model.g;
+        let j = &id.twin.model.j;
+        e.view_mut((r0, 0), (no, n)).copy_from(g);
+        e.view_mut((r0, n), (no, nt - n)).copy_from(&(j * &c));
+        f.rows_mut(r0, no).copy_from(j);
         let (sol, cs) = inverse::solve_with_combination_sigma(&pr, Method::dp_steady(), &e, &f)
             .context("identification with σ")?;
         (sol, Some(cs))
@@ -1102,6 +1122,16 @@ fn with_ar_prior(
     };
     id.forces = force_channels(&id.twin, &physical, keep, &sum_sigma);
     id.reconstructed = reconstruct(&id.twin, &physical, keep)?;
+    id.reconstructed_sigma = match &combo_sigma {
+        Some(cs) => {
+            let mut v = output_sigma(&id.twin, &cs.rows(m + pairs.len(), no).into_owned());
+            for (_, s) in &mut v {
+                s.truncate(keep);
+            }
+            v
+        }
+        None => Vec::new(),
+    };
     id.states = physical.states.columns(0, keep).into_owned();
     id.cost = sol.cost;
     id.ar_prior = Some(ArPriorReport {
@@ -1220,6 +1250,16 @@ fn force_channels(
         });
     }
     out
+}
+
+/// (output name, σ series) from the rows of `sigma` in the twin's output order.
+fn output_sigma(twin: &Twin, sigma: &DMatrix<f64>) -> Vec<(String, Vec<f64>)> {
+    twin.model
+        .output_names
+        .iter()
+        .enumerate()
+        .map(|(i, name)| (name.clone(), sigma.row(i).iter().copied().collect()))
+        .collect()
 }
 
 fn reconstruct(twin: &Twin, sol: &Solution, keep: usize) -> Result<Vec<(String, Vec<f64>)>> {

@@ -12,7 +12,8 @@ use super::scoring::{self, ChannelScore};
 use crate::output::write_atomically;
 
 /// Writes `identified.csv` (`t_s`, then each force and its `_sigma` when
-/// known), `reconstructed.csv` (`t_s`, every accelerometer output of the twin)
+/// known), `reconstructed.csv` (`t_s`, every accelerometer output of the twin,
+/// each followed by its `_sigma` when known)
 /// and `lcurve.csv` (`lambda,residual_norm,solution_norm,chosen`); with λ
 /// chosen by GCV also `gcv.csv` (`lambda,gcv,influence_trace,chosen`).
 pub fn write_identification(dir: &Path, id: &Identification) -> Result<()> {
@@ -32,6 +33,10 @@ pub fn write_identification(dir: &Path, id: &Identification) -> Result<()> {
     for (n, v) in &id.reconstructed {
         names.push(n.clone());
         cols.push(v.clone());
+        if let Some((_, sg)) = id.reconstructed_sigma.iter().find(|(m, _)| m == n) {
+            names.push(format!("{n}_sigma"));
+            cols.push(sg.clone());
+        }
     }
     write_table(&dir.join("reconstructed.csv"), &names, &cols)?;
     if let Some(g) = &id.gcv {
