@@ -47,12 +47,7 @@ fn linear_critical_speed_is_bracketed_by_its_root_locus() {
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout).into_owned();
     eprintln!("{out}");
-    let kmh: f64 = out
-        .split("linear critical speed ")
-        .nth(1)
-        .and_then(|s| s.split(' ').next())
-        .and_then(|s| s.parse().ok())
-        .unwrap_or_else(|| panic!("no critical speed in {out}"));
+    let kmh = parse_linear_kmh(&out);
     assert!(
         out.contains("onset frequency") && out.contains("dominant DOFs"),
         "{out}"
@@ -200,7 +195,11 @@ fn linear_kmh(extra: &[&str], dir: &std::path::Path) -> f64 {
     args.extend_from_slice(extra);
     let o = railtwin(&args);
     assert!(o.status.success(), "{}", stderr(&o));
-    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    parse_linear_kmh(&String::from_utf8_lossy(&o.stdout))
+}
+
+/// The number after "linear critical speed " in the command's output, km/h.
+fn parse_linear_kmh(out: &str) -> f64 {
     out.split("linear critical speed ")
         .nth(1)
         .and_then(|s| s.split(' ').next())
