@@ -264,7 +264,7 @@ fn bench_set(c: &mut Criterion, label: &str, groups: &[SensorGroup], lcurve_benc
     g.finish();
 }
 
-/// The closed loop's default problem (module doc): (problem at factor 1, λ).
+/// The closed loop's default problem (module doc) at the pipeline's λ, and λ.
 fn closed_loop_problem() -> (Problem, f64) {
     let dir = std::env::temp_dir();
     let run = simulate_with_noise(&Scenario::default_scenario(), 5.0, 1, &dir)
@@ -278,13 +278,14 @@ fn closed_loop_problem() -> (Problem, f64) {
     id_settings.sigma = false;
     let id = identify(&run.vehicle, &run.noisy, run.dt, &id_settings).expect("identifies");
     assert!(matches!(id_settings.lambda, LambdaChoice::Auto));
-    (id.problem.with_lambda_factor(1.0 / id.lambda), id.lambda)
+    (id.problem, id.lambda)
 }
 
 /// Benchmarks of the closed loop's default problem (module doc).
 fn bench_closed_loop(c: &mut Criterion) {
-    let (base, lambda) = closed_loop_problem();
-    let pr = base.with_lambda_factor(lambda);
+    // pr: exactly the pipeline's problem; base: the same at factor 1 for the L-curve
+    let (pr, lambda) = closed_loop_problem();
+    let base = pr.with_lambda_factor(1.0 / lambda);
     let lc_search = LambdaSearch {
         points: 30,
         refinements: 0,

@@ -325,10 +325,7 @@ fn lab_case_virtual_sensing_reaches_the_study() {
             .as_ref()
             .unwrap_or_else(|| panic!("{}: no σ", ch.name));
         assert!(sig.iter().all(|v| v.is_finite() && *v > 0.0), "{}", ch.name);
-        let mean = ch.values.iter().sum::<f64>() / ch.values.len() as f64;
-        let sd = (ch.values.iter().map(|v| (v - mean).powi(2)).sum::<f64>()
-            / ch.values.len() as f64)
-            .sqrt();
+        let sd = sim::noise::rms_about_mean(&ch.values);
         let med = median(sig);
         let white = s.id.forces.iter().find(|c| c.name == ch.name).unwrap();
         let med_white = median(white.sigma.as_ref().unwrap());

@@ -231,6 +231,21 @@ fn smoothed_step<S: Storage<f64, Dyn, Dyn>>(
     }
 }
 
+/// The innovation `ν = y_n − H a` of step `n` into `innov` (`ha` = H a, workspace).
+fn innovation_into<S: Storage<f64, Dyn>>(
+    lq: &Lq,
+    n: usize,
+    hm: &DMatrix<f64>,
+    a: &Matrix<f64, Dyn, nalgebra::U1, S>,
+    ha: &mut DVector<f64>,
+    innov: &mut DVector<f64>,
+) {
+    ha.gemv(1.0, hm, a, 0.0);
+    for i in 0..innov.len() {
+        innov[i] = lq.y[(i, n)] - ha[i];
+    }
+}
+
 fn not_pd(at: String) -> InverseError {
     InverseError::NotPositiveDefinite {
         what: "akf innovation covariance".into(),
@@ -307,10 +322,7 @@ pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Resu
         let sch = innovation_gain(&hm, mat(&pp), &rv, &mut s, &mut hp, &mut kt)
             .ok_or_else(|| not_pd(format!(" at step {n}")))?;
         s = sch.unpack_dirty();
-        ha.gemv(1.0, &hm, &a, 0.0);
-        for i in 0..p {
-            innov[i] = lq.y[(i, n)] - ha[i];
-        }
+        innovation_into(lq, n, &hm, &a, &mut ha, &mut innov);
         tmp_a.gemv_tr(1.0, &kt, &innov, 0.0);
         a += &tmp_a;
         // Joseph form (I − KH) P (I − KH)ᵀ + K R Kᵀ
@@ -373,10 +385,7 @@ pub(crate) fn solve_akf(problem: &Problem, lq: &Lq, opts: &SolveOptions) -> Resu
             .ok_or_else(|| not_pd(format!(" at step {n} (smoother)")))?;
         sih.copy_from(&hm);
         sch.solve_mut(&mut sih); // S⁻¹ H
-        ha.gemv(1.0, &hm, &apr.column(n), 0.0);
-        for i in 0..p {
-            innov[i] = lq.y[(i, n)] - ha[i];
-        }
+        innovation_into(lq, n, &hm, &apr.column(n), &mut ha, &mut innov);
         sinv_nu.copy_from(&innov);
         sch.solve_mut(&mut sinv_nu);
         s = sch.unpack_dirty();

@@ -215,17 +215,7 @@ impl Simulation {
     ) -> SimResult<Simulation> {
         let g = STANDARD_GRAVITY;
         let mut model = Multibody::new(vehicle, g)?;
-        let geometry = scenario.wheelset_geometry(vehicle)?;
-        let creep = scenario
-            .creep_model()
-            .map_err(|m| SimError::invalid("scenario", "contact.creep_law", m))?;
-        let contact = WheelRail {
-            geometry,
-            material: scenario.material(),
-            creep,
-            mu: scenario.contact.friction,
-            damping_alpha: scenario.contact.damping_alpha_s_per_m,
-        };
+        let contact = scenario.wheel_rail(scenario.wheelset_geometry(vehicle)?)?;
         let static_loads = static_wheel_loads(vehicle, g)?;
         // Centred rigid contact and the static Hertz approach.
         let rc = contact.geometry.rigid_contact(0.0, 1e-9)?;

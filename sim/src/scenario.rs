@@ -419,6 +419,23 @@ impl Scenario {
         }
     }
 
+    /// The wheel/rail contact of `[contact]` on `geometry` (material, creep
+    /// law, friction, Hunt–Crossley α): what the simulator runs with.
+    pub fn wheel_rail(
+        &self,
+        geometry: WheelsetGeometry,
+    ) -> SimResult<crate::wheel_rail::WheelRail> {
+        Ok(crate::wheel_rail::WheelRail {
+            geometry,
+            material: self.material(),
+            creep: self
+                .creep_model()
+                .map_err(|m| SimError::invalid("scenario", "contact.creep_law", m))?,
+            mu: self.contact.friction,
+            damping_alpha: self.contact.damping_alpha_s_per_m,
+        })
+    }
+
     /// The creep-force law named by `contact.creep_law`.
     pub fn creep_model(&self) -> Result<CreepModel, String> {
         match self.contact.creep_law.as_str() {

@@ -251,6 +251,15 @@ pub struct WheelsetContact {
 }
 
 impl WheelRail {
+    /// The same contact with the Hunt–Crossley damping (a numerical device of
+    /// the time integration) switched off, for quasi-static evaluations.
+    pub fn without_contact_damping(&self) -> WheelRail {
+        WheelRail {
+            damping_alpha: 0.0,
+            ..self.clone()
+        }
+    }
+
     /// Contact of the wheelset with body state `state` (spinning) and axle-box
     /// frame `frame`, at track position `x_track`, speed `v`.
     pub fn wheelset(

@@ -64,13 +64,9 @@ fn chain_options() -> StabilityOptions {
 }
 
 fn wheel_rail(v: &Vehicle, sc: &Scenario) -> WheelRail {
-    WheelRail {
-        geometry: scenario_geometry(v, sc).unwrap(),
-        material: sc.material(),
-        creep: sc.creep_model().unwrap(),
-        mu: sc.contact.friction,
-        damping_alpha: 0.0,
-    }
+    sc.wheel_rail(scenario_geometry(v, sc).unwrap())
+        .unwrap()
+        .without_contact_damping()
 }
 
 /// The wheel/rail part of wheelset `k`'s reduced (y, ψ) block: stiffness

@@ -47,13 +47,9 @@ fn scenario() -> Scenario {
 }
 
 fn contact(vehicle: &Vehicle, sc: &Scenario) -> WheelRail {
-    WheelRail {
-        geometry: scenario_geometry(vehicle, sc).unwrap(),
-        material: sc.material(),
-        creep: sc.creep_model().unwrap(),
-        mu: sc.contact.friction,
-        damping_alpha: 0.0,
-    }
+    sc.wheel_rail(scenario_geometry(vehicle, sc).unwrap())
+        .unwrap()
+        .without_contact_damping()
 }
 
 /// Wheelset pose and velocities: lateral y, height z of the axle above r₀,

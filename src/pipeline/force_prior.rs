@@ -345,6 +345,26 @@ pub fn cross_validate(
 mod tests {
     use super::*;
 
+    /// x' = φ x + γ f, y_i = g_i x + j_i f: one state, one input, outputs
+    /// y1, y2, … (ZOH, dt 1 ms).
+    fn one_state_model(phi: f64, gamma: f64, g: &[f64], j: &[f64]) -> DiscreteModel {
+        let p = g.len();
+        DiscreteModel {
+            phi: DMatrix::from_element(1, 1, phi),
+            gamma: DMatrix::from_element(1, 1, gamma),
+            gamma_k: DMatrix::zeros(1, 0),
+            g: DMatrix::from_column_slice(p, 1, g),
+            j: DMatrix::from_column_slice(p, 1, j),
+            jk: DMatrix::zeros(p, 0),
+            dt: 1e-3,
+            hold: Hold::Zoh,
+            foh_offset: None,
+            state_names: vec!["x".into()],
+            input_names: vec!["f".into()],
+            known_input_names: vec![],
+            output_names: (1..=p).map(|i| format!("y{i}")).collect(),
+        }
+    }
     #[test]
     fn levinson_recovers_an_ar2_from_its_exact_autocovariance() {
         // AR(2) x_k = 1.2 x_{k-1} − 0.5 x_{k-2} + w: the Yule–Walker equations
@@ -391,21 +411,7 @@ mod tests {
         }
         // one decaying state the force does not drive (x_k = 0.5^k x_1, seen by
         // both sensors; it only affects the first few samples)
-        let model = DiscreteModel {
-            phi: DMatrix::from_element(1, 1, 0.5),
-            gamma: DMatrix::zeros(1, 1),
-            gamma_k: DMatrix::zeros(1, 0),
-            g: DMatrix::from_element(2, 1, 1.0),
-            j: DMatrix::from_element(2, 1, 1.0),
-            jk: DMatrix::zeros(2, 0),
-            dt: 1e-3,
-            hold: Hold::Zoh,
-            foh_offset: None,
-            state_names: vec!["x".into()],
-            input_names: vec!["f".into()],
-            known_input_names: vec![],
-            output_names: vec!["y1".into(), "y2".into()],
-        };
+        let model = one_state_model(0.5, 0.0, &[1.0, 1.0], &[1.0, 1.0]);
         let problem = Problem::new(
             model,
             y,
@@ -426,21 +432,7 @@ mod tests {
     #[test]
     fn augmented_model_equals_filter_then_model() {
         // one state, one input: x' = 0.9 x + 0.5 f, y = 2 x + 0.1 f; AR(2).
-        let model = DiscreteModel {
-            phi: DMatrix::from_element(1, 1, 0.9),
-            gamma: DMatrix::from_element(1, 1, 0.5),
-            gamma_k: DMatrix::zeros(1, 0),
-            g: DMatrix::from_element(1, 1, 2.0),
-            j: DMatrix::from_element(1, 1, 0.1),
-            jk: DMatrix::zeros(1, 0),
-            dt: 1e-3,
-            hold: Hold::Zoh,
-            foh_offset: None,
-            state_names: vec!["x".into()],
-            input_names: vec!["f".into()],
-            known_input_names: vec![],
-            output_names: vec!["y".into()],
-        };
+        let model = one_state_model(0.9, 0.5, &[2.0], &[0.1]);
         let ar = ArModel {
             coefficients: vec![1.2, -0.5],
             innovation_variance: 1.0,

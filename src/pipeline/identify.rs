@@ -888,17 +888,8 @@ pub fn identify_once(
             } else {
                 Method::dp_steady()
             };
-            let win = ((settings.lambda_window_s / dt).round() as usize).clamp(2, n_steps);
-            let start = (n_steps - win) / 2;
-            let windowed = if win < n_steps {
-                lambda_window_s = Some((start as f64 * dt, win as f64 * dt));
-                let mut w = base.clone();
-                w.y = base.y.columns(start, win).into_owned();
-                w.u = DMatrix::zeros(0, win);
-                w
-            } else {
-                base.clone()
-            };
+            let (windowed, cut) = central_window(&base, settings.lambda_window_s);
+            lambda_window_s = cut;
             match choice {
                 LambdaChoice::Gcv => {
                     let g = gcv(&windowed, &opts).context("GCV")?;
@@ -1055,18 +1046,7 @@ fn with_ar_prior(
         })?;
         held.push(i);
     }
-    let n_steps = problem.n_steps();
-    let dt = problem.model.dt;
-    let win = ((window_s / dt).round() as usize).clamp(2, n_steps);
-    let windowed = if win < n_steps {
-        let start = (n_steps - win) / 2;
-        let mut w = problem.clone();
-        w.y = problem.y.columns(start, win).into_owned();
-        w.u = DMatrix::zeros(problem.u.nrows(), win);
-        w
-    } else {
-        problem.clone()
-    };
+    let (windowed, _) = central_window(&problem, window_s);
     let (lambda, cv) =
         cross_validate(&windowed, &held, cv_grid, 2).context("cross-validation of the AR prior")?;
     let pr = problem.with_lambda_factor(lambda);
@@ -1250,6 +1230,22 @@ fn force_channels(
         });
     }
     out
+}
+
+/// The central `window_s` seconds of `problem`'s record (at least 2 samples;
+/// the whole record when it is not longer), and (start, length) in s when
+/// the record was cut.
+fn central_window(problem: &Problem, window_s: f64) -> (Problem, Option<(f64, f64)>) {
+    let (n_steps, dt) = (problem.n_steps(), problem.model.dt);
+    let win = ((window_s / dt).round() as usize).clamp(2, n_steps);
+    if win >= n_steps {
+        return (problem.clone(), None);
+    }
+    let start = (n_steps - win) / 2;
+    let mut w = problem.clone();
+    w.y = problem.y.columns(start, win).into_owned();
+    w.u = problem.u.columns(start, win).into_owned();
+    (w, Some((start as f64 * dt, win as f64 * dt)))
 }
 
 /// (output name, σ series) from the rows of `sigma` in the twin's output order.

@@ -136,9 +136,7 @@ pub fn damper_velocity_std(
                     .collect()
             }
         };
-        let mean = v.iter().sum::<f64>() / steps.max(1) as f64;
-        let s2 = v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>();
-        out.push((name.clone(), (s2 / steps.max(1) as f64).sqrt()));
+        out.push((name.clone(), sim::noise::rms_about_mean(&v)));
     }
     Ok(out)
 }
@@ -192,13 +190,6 @@ mod tests {
         assert!((c0 - 13e3).abs() < 1e-6 * 13e3, "{c0}");
     }
 
-    /// std of a row combination of the columns of `x`.
-    fn std_of(values: impl Iterator<Item = f64> + Clone) -> f64 {
-        let n = values.clone().count() as f64;
-        let mean = values.clone().sum::<f64>() / n;
-        (values.map(|v| (v - mean) * (v - mean)).sum::<f64>() / n).sqrt()
-    }
-
     #[test]
     fn series_damper_velocity_is_its_own_rate_from_the_state_matrix() {
         // the crh380a yaw dampers have series stiffness: their velocity is the
@@ -220,7 +211,10 @@ mod tests {
             let Some(row) = names.iter().position(|n| n == &format!("{name}_s_m")) else {
                 continue;
             };
-            let expected = std_of((0..steps).map(|k| a.row(row).dot(&x.column(k).transpose())));
+            let rate: Vec<f64> = (0..steps)
+                .map(|k| a.row(row).dot(&x.column(k).transpose()))
+                .collect();
+            let expected = sim::noise::rms_about_mean(&rate);
             assert!(
                 (s - expected).abs() <= 1e-12 * expected,
                 "{name}: {s} vs {expected}"

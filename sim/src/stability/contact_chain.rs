@@ -327,10 +327,7 @@ pub fn centred_free_rolling(
     axle_load_n: f64,
     speed_mps: f64,
 ) -> SimResult<QuasiStatic> {
-    let wr = WheelRail {
-        damping_alpha: 0.0,
-        ..wr.clone()
-    };
+    let wr = wr.without_contact_damping();
     let (p, c) = equilibrate(
         &wr,
         start_pose(&wr, speed_mps)?,
@@ -352,10 +349,7 @@ pub fn quasi_static_at(
     y: f64,
     yaw: f64,
 ) -> SimResult<QuasiStatic> {
-    let wr = WheelRail {
-        damping_alpha: 0.0,
-        ..wr.clone()
-    };
+    let wr = wr.without_contact_damping();
     let p = Pose {
         y,
         z: centred.height,
@@ -430,10 +424,7 @@ pub fn linearise_contact_chain(
             ));
         }
     }
-    let wr = WheelRail {
-        damping_alpha: 0.0,
-        ..wr.clone()
-    };
+    let wr = wr.without_contact_damping();
     let v = speed_mps;
     let rigid = wr.geometry.rigid_contact(0.0, 1e-9)?;
     let b = 0.5 * (rigid.left[0].position.y - rigid.right[0].position.y);

@@ -171,7 +171,6 @@ use vehicle_models::frames::STANDARD_GRAVITY;
 use crate::contact::geometry::WheelsetGeometry;
 use crate::scenario::Scenario;
 use crate::sim_error::{SimError, SimResult};
-use crate::wheel_rail::WheelRail;
 
 /// Where the linear wheel/rail forces come from.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -306,15 +305,7 @@ pub fn running_model(
                         .to_string(),
                 ));
             }
-            let wr = WheelRail {
-                geometry,
-                material: scenario.material(),
-                creep: scenario
-                    .creep_model()
-                    .map_err(|m| SimError::invalid("scenario", "contact.creep_law", m))?,
-                mu: scenario.contact.friction,
-                damping_alpha: 0.0,
-            };
+            let wr = scenario.wheel_rail(geometry)?.without_contact_damping();
             lin.iter()
                 .zip(&per_ws)
                 .map(|(l, &q0)| {
