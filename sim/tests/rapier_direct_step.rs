@@ -21,8 +21,11 @@
 use nalgebra::{UnitQuaternion, Vector3};
 use sim::multibody::{BodyInit, BodyState, RigidBodyWorld};
 
+use vehicle_models::frames::STANDARD_GRAVITY as G;
+
+/// Time step, s (the simulator's default).
 const DT: f64 = 1e-4;
-const G: f64 = 9.81;
+/// Spin of a 0.43 m wheel at 70 m/s, rad/s.
 const SPIN: f64 = 70.0 / 0.43;
 
 fn bodies() -> Vec<BodyInit> {
