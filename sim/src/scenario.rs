@@ -21,6 +21,14 @@ use crate::track::roughness::{RoughnessSpec, WeldsSpec, WheelDefectSpec};
 /// The TOML text of the default scenario.
 pub const DEFAULT_SCENARIO: &str = include_str!("../data/scenarios/default.toml");
 
+/// The TOML text of the realistic scenario: the default one on the co-moving
+/// `slab-crts2` track with EN ISO 3095 rail roughness and welds every 100 m
+/// (rung T2 of the realism ladder, docs/track.md §7).
+pub const REALISTIC_SCENARIO: &str = include_str!("../data/scenarios/realistic.toml");
+
+/// The names of the embedded scenarios ([`Scenario::load`]).
+pub const BUILTIN_SCENARIOS: [&str; 2] = ["default", "realistic"];
+
 /// A scenario as read from TOML.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -258,10 +266,19 @@ impl Scenario {
             .expect("the embedded default scenario is valid (tested)")
     }
 
-    /// `default` or a scenario file path.
+    /// The embedded realistic scenario ([`REALISTIC_SCENARIO`]).
+    pub fn realistic_scenario() -> Scenario {
+        Scenario::from_toml_str(REALISTIC_SCENARIO, "built-in scenario \"realistic\"")
+            .expect("the embedded realistic scenario is valid (tested)")
+    }
+
+    /// `default`, `realistic` or a scenario file path.
     pub fn load(name_or_path: &str) -> SimResult<Scenario> {
         if name_or_path == "default" {
             return Ok(Scenario::default_scenario());
+        }
+        if name_or_path == "realistic" {
+            return Ok(Scenario::realistic_scenario());
         }
         let text = std::fs::read_to_string(name_or_path).map_err(|e| SimError::Io {
             path: name_or_path.to_string(),

@@ -1,7 +1,8 @@
 //! `railtwin closed-loop`: simulate → sensor noise → identify → score, with
 //! the run folder of the project's contract written to `--out`
 //! (default `out/closed-loop/`) and the HTML report last
-//! (see [`twin::closed_loop`] and [`twin::cases`]).
+//! (see [`twin::closed_loop`] and [`twin::cases`]); `--case ladder` runs the
+//! realism ladder ([`twin::ladder`], default folder `out/ladder/`).
 
 use std::path::PathBuf;
 
@@ -11,23 +12,23 @@ use sim::scenario::Scenario;
 use vehicle_models::DofSet;
 
 use clap::builder::PossibleValuesParser;
-use twin::cases::{CASE_NAMES, Case};
+use twin::cases::Case;
 use twin::closed_loop::{ClosedLoopSettings, format_table, run_and_write};
 use twin::identify::{IdentifySettings, MethodName, SensorList};
 
 /// Options of `railtwin closed-loop`.
 #[derive(Debug, Args)]
 pub struct ClosedLoopArgs {
-    /// Scenario: `default` (embedded) or a TOML file.
-    #[arg(long, default_value = "default")]
-    pub scenario: String,
+    /// Scenario: `realistic` or `default` (embedded) or a TOML file [default: `realistic` for the default case, `default` (the ideal truth) for the ideal, lab and highspeed cases and as the ladder's base].
+    #[arg(long)]
+    pub scenario: Option<String>,
     /// Sensor noise: standard deviation in % of each channel's RMS about its mean.
     #[arg(long, default_value_t = 5.0)]
     pub noise_pct: f64,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// DOF set of the twin (default case) [default: paper27].
+    /// DOF set of the twin (default, ideal and ladder cases) [default: paper33; ideal: paper27].
     #[arg(long, value_parser = super::dofs_parser())]
     pub dofs: Option<DofSet>,
     /// Measured sensors: groups (axlebox, bogie, bogie_end, carbody) or sensor names, optionally `.z`/`.y`/`.x` (default case) [default: axlebox,bogie,carbody].
@@ -36,26 +37,49 @@ pub struct ClosedLoopArgs {
     /// Identification method: dp, dp-steady or akf (default case) [default: dp].
     #[arg(long, value_parser = super::method_parser())]
     pub method: Option<MethodName>,
-    /// Case: default, lab (vertical16 virtual sensing) or highspeed (paper27, axle boxes only).
-    #[arg(long, default_value = "default", value_parser = PossibleValuesParser::new(CASE_NAMES))]
+    /// Case: default (realistic truth), ideal (rung T0), lab (vertical16 virtual sensing), highspeed (paper27, axle boxes only) or ladder (every rung of the realism ladder × methods × seeds).
+    #[arg(long, default_value = "default", value_parser = PossibleValuesParser::new(CASES))]
     pub case: String,
-    /// Output folder.
-    #[arg(long, default_value = "out/closed-loop")]
-    pub out: PathBuf,
+    /// Ladder: identification methods, comma-separated (dp, dp-steady, fixed-lag, akf) [default: dp].
+    #[arg(long, value_delimiter = ',', value_parser = super::method_parser())]
+    pub methods: Option<Vec<MethodName>>,
+    /// Ladder: number of seeds (1..=N; each seeds the track, roughness, noise, sensor chain and mismatch).
+    #[arg(long, default_value_t = 1)]
+    pub seeds: u64,
+    /// Ladder: rungs to run, comma-separated (T0, T1, T2, T2b, T3, T4, T5, T6) [default: all].
+    #[arg(long, value_delimiter = ',')]
+    pub rungs: Option<Vec<String>>,
+    /// Output folder [default: out/closed-loop, or out/ladder for the ladder].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Print summary.json on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
 }
 
+/// `--case` values: the closed-loop cases of [`twin::cases`] and `ladder`.
+const CASES: [&str; 5] = ["default", "ideal", "lab", "highspeed", "ladder"];
+
 /// Runs the command.
 pub fn run(a: ClosedLoopArgs) -> Result<()> {
+    if a.case == "ladder" {
+        return super::ladder::run(a);
+    }
+    if a.methods.is_some() || a.rungs.is_some() || a.seeds != 1 {
+        bail!("--methods, --rungs and --seeds belong to --case ladder");
+    }
     if !(a.noise_pct.is_finite() && a.noise_pct >= 0.0) {
         bail!(
             "--noise-pct {}: expected a finite percentage >= 0",
             a.noise_pct
         );
     }
-    let defaults = IdentifySettings::default_for(DofSet::Paper27);
+    let default_dofs = if a.case == "ideal" {
+        DofSet::Paper27
+    } else {
+        DofSet::Paper33
+    };
+    let defaults = IdentifySettings::default_for(default_dofs);
     let method = a.method.unwrap_or(defaults.method);
     if matches!(method, MethodName::FixedLag | MethodName::Gdf) {
         bail!(
@@ -64,7 +88,9 @@ pub fn run(a: ClosedLoopArgs) -> Result<()> {
             method.name()
         );
     }
-    if a.case != "default" && (a.dofs.is_some() || a.sensors.is_some() || a.method.is_some()) {
+    if !matches!(a.case.as_str(), "default" | "ideal")
+        && (a.dofs.is_some() || a.sensors.is_some() || a.method.is_some())
+    {
         bail!(
             "--case {} fixes the DOF set, sensors and method; drop --dofs/--sensors/--method",
             a.case
@@ -76,15 +102,26 @@ pub fn run(a: ClosedLoopArgs) -> Result<()> {
         a.sensors.clone().unwrap_or(defaults.sensors),
         method,
     )?;
-    let scenario = Scenario::load(&a.scenario)?;
+    let scenario_name = a.scenario.clone().unwrap_or_else(|| {
+        if a.case == "default" {
+            "realistic".into()
+        } else {
+            "default".into()
+        }
+    });
+    let scenario = Scenario::load(&scenario_name)?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out/closed-loop"));
     let s = ClosedLoopSettings {
         case,
-        scenario_name: a.scenario.clone(),
+        scenario_name,
         scenario,
         noise_pct: a.noise_pct,
         seed: a.seed,
     };
-    let o = run_and_write(&s, &a.out)?;
+    let o = run_and_write(&s, &out)?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&o.summary)?);
     } else {
@@ -98,12 +135,12 @@ pub fn run(a: ClosedLoopArgs) -> Result<()> {
             o.identification.timings_s.0 + o.identification.timings_s.1
         );
         print!("{}", format_table(&o.scores));
-        println!("run folder: {}", a.out.display());
+        println!("run folder: {}", out.display());
     }
     for w in &o.identification.warnings {
         eprintln!("warning: {w}");
     }
-    match crate::report::write_report(&a.out) {
+    match crate::report::write_report(&out) {
         Ok(p) => {
             if !a.json {
                 println!("report: {}", p.display());

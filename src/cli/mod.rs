@@ -13,6 +13,7 @@ pub mod contact;
 pub mod critical_speed;
 pub mod demo;
 pub mod identify;
+pub mod ladder;
 pub mod model;
 pub mod profile;
 pub mod report;

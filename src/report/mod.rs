@@ -22,6 +22,7 @@
 pub mod data;
 mod gamma_table;
 mod history;
+pub mod ladder;
 mod lcurve;
 pub mod plots;
 mod quotient;
@@ -108,11 +109,11 @@ fn wheelset_count(truth: &Table) -> usize {
         .count()
 }
 
-fn figure(svg: &str, caption: &str) -> String {
+pub(crate) fn figure(svg: &str, caption: &str) -> String {
     format!("<figure>{svg}<figcaption>{caption}</figcaption></figure>\n")
 }
 
-const STYLE: &str = "body{font-family:sans-serif;max-width:1180px;margin:1em auto;padding:0 1em;color:#222}\
+pub(crate) const STYLE: &str = "body{font-family:sans-serif;max-width:1180px;margin:1em auto;padding:0 1em;color:#222}\
 h1{font-size:1.6em}h2{font-size:1.25em;border-bottom:1px solid #ccc;margin-top:1.6em}\
 table{border-collapse:collapse;margin:0.5em 0}th,td{border:1px solid #ccc;padding:2px 8px;text-align:left}\
 td.num{text-align:right;font-variant-numeric:tabular-nums}table.kv th{background:#f4f4f4}\

@@ -1,8 +1,14 @@
 //! The closed-loop cases: the default identification and the reference
 //! study's two cases.
 //!
-//! * `default`: `paper27` twin, axle-box, bogie-frame and car-body
-//!   accelerometers (all axes), every wheelset's Q per wheel, P = Q_L + Q_R and H.
+//! * `default`: the realistic truth (the embedded `realistic` scenario, rung
+//!   T2 of the realism ladder [`super::ladder`]: co-moving flexible track,
+//!   ISO 3095 rail roughness, welds), `paper33` twin, axle-box, bogie-frame
+//!   and car-body accelerometers (all axes), every wheelset's Q per wheel,
+//!   P = Q_L + Q_R and H.
+//! * `ideal`: the same identification with the `paper27` twin on the ideal
+//!   truth (the embedded `default` scenario, rung T0: rigid straight track,
+//!   2–200 m geometry).
 //! * `lab` (laboratory-style virtual sensing): `vertical16` twin (the study's
 //!   `vertical10` plus bogie and wheelset longitudinal motion, see
 //!   **Bogie pitch** below); measured are
@@ -117,13 +123,24 @@ pub fn lab_force_prior() -> ForcePrior {
 }
 
 /// The names of the closed-loop cases ([`Case::parse`]).
-pub const CASE_NAMES: [&str; 3] = ["default", "lab", "highspeed"];
+pub const CASE_NAMES: [&str; 4] = ["default", "ideal", "lab", "highspeed"];
 
 /// A closed-loop case.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Case {
     /// The default identification, with its options.
     Default {
+        /// DOF set.
+        dofs: DofSet,
+        /// Sensor list.
+        sensors: SensorList,
+        /// Method.
+        method: MethodName,
+    },
+    /// The default identification on the ideal truth (rung T0 of the
+    /// realism ladder: rigid straight track, the embedded `default`
+    /// scenario), with its options.
+    Ideal {
         /// DOF set.
         dofs: DofSet,
         /// Sensor list.
@@ -138,7 +155,8 @@ pub enum Case {
 }
 
 impl Case {
-    /// `default`, `lab` or `highspeed` (the default case with the given options).
+    /// `default`, `ideal`, `lab` or `highspeed` (the default and ideal cases
+    /// with the given options).
     pub fn parse(
         name: &str,
         dofs: DofSet,
@@ -151,9 +169,14 @@ impl Case {
                 sensors,
                 method,
             },
+            "ideal" => Case::Ideal {
+                dofs,
+                sensors,
+                method,
+            },
             "lab" => Case::Lab,
             "highspeed" => Case::Highspeed,
-            _ => bail!("unknown case {name:?}: expected default, lab or highspeed"),
+            _ => bail!("unknown case {name:?}: expected default, ideal, lab or highspeed"),
         })
     }
 
@@ -161,6 +184,7 @@ impl Case {
     pub fn name(&self) -> &'static str {
         match self {
             Case::Default { .. } => "default",
+            Case::Ideal { .. } => "ideal",
             Case::Lab => "lab",
             Case::Highspeed => "highspeed",
         }
@@ -170,6 +194,11 @@ impl Case {
     pub fn identify_settings(&self) -> IdentifySettings {
         match self {
             Case::Default {
+                dofs,
+                sensors,
+                method,
+            }
+            | Case::Ideal {
                 dofs,
                 sensors,
                 method,
@@ -195,9 +224,11 @@ impl Case {
 
     /// Reconstructed outputs scored against the simulated sensors (virtual
     /// sensing): (score name, the sensor channels averaged). The lab case
-    /// scores the fourth wheelset's vertical acceleration, the mean of its two
-    /// axle boxes (the vertical twins have no wheelset roll, so that mean is what the
-    /// twin represents), and the left axle box alone.
+    /// scores the physical channels a field test measures, each axle box of
+    /// the fourth wheelset on each side (`acc_ab4L_z_mps2`, `acc_ab4R_z_mps2`),
+    /// and beside them, under its own name `acc_ab4_z_mps2`, the mean of the
+    /// two sides: the vertical twins have no wheelset roll, so that mean is
+    /// all they can predict.
     pub fn virtual_channels(&self) -> Vec<(String, Vec<String>)> {
         match self {
             Case::Lab => vec![
@@ -206,6 +237,7 @@ impl Case {
                     vec!["acc_ab4L_z_mps2".into(), "acc_ab4R_z_mps2".into()],
                 ),
                 ("acc_ab4L_z_mps2".into(), vec!["acc_ab4L_z_mps2".into()]),
+                ("acc_ab4R_z_mps2".into(), vec!["acc_ab4R_z_mps2".into()]),
             ],
             _ => Vec::new(),
         }
@@ -231,6 +263,9 @@ impl Case {
     pub fn note(&self) -> Option<&'static str> {
         match self {
             Case::Default { .. } => None,
+            Case::Ideal { .. } => Some(
+                "ideal truth: rung T0 of the realism ladder (rigid straight track, 2-200 m geometry); the default case runs the realistic truth",
+            ),
             Case::Lab => Some(
                 "laboratory-style virtual sensing: vertical16 twin (vertical10 + bogie and wheelset longitudinal), car-body (cb1, cb2) + bogie-frame CG (bf1, bf2) and ends above the axles (bf1a, bf1b, bf2a, bf2b) + first axle box (ab1L, ab1R) vertical accelerations measured, fourth axle box vertical acceleration reconstructed (study: gamma 0.9756)",
             ),

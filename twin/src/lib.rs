@@ -39,6 +39,7 @@ pub mod closed_loop;
 pub mod force_prior;
 pub mod identify;
 pub mod inverse_model;
+pub mod ladder;
 pub mod linearization;
 pub mod output;
 pub mod records;

@@ -15,6 +15,11 @@
 //!   longitudinally, so a longitudinal spring or damper above or below a bogie's
 //!   CG (yaw dampers, primary springs) couples its pitch to the longitudinal
 //!   mode of bogie and wheelsets instead of adding k_x·h² to its pitch stiffness;
+//! * `paper33`: `paper27` plus the longitudinal motion of bogies and wheelsets
+//!   (car body y, z, roll, pitch, yaw; bogies x, y, z, roll, pitch, yaw;
+//!   wheelsets x, y, z, roll: 5 + 12 + 16 = 33), for the same reason as
+//!   `vertical16`: the yaw dampers above the bogie CG couple its pitch to the
+//!   surge of bogie and wheelsets;
 //! * `full`: car body and bogies all six; wheelsets y, z, roll, yaw — no spin
 //!   (pitch) and no longitudinal motion, which the track holds through the
 //!   longitudinal creep forces (6 + 12 + 16 = 34).
@@ -38,28 +43,32 @@ pub enum DofSet {
     Vertical10,
     /// `vertical10` plus bogie and wheelset longitudinal motion (module docs).
     Vertical16,
+    /// `paper27` plus bogie and wheelset longitudinal motion (module docs).
+    Paper33,
     /// Six DOF for car body and bogies, four for wheelsets.
     Full,
 }
 
 impl DofSet {
     /// All sets.
-    pub const ALL: [DofSet; 4] = [
+    pub const ALL: [DofSet; 5] = [
         DofSet::Paper27,
         DofSet::Vertical10,
         DofSet::Vertical16,
+        DofSet::Paper33,
         DofSet::Full,
     ];
 
-    /// Parses `paper27`, `vertical10`, `vertical16` or `full`.
+    /// Parses `paper27`, `vertical10`, `vertical16`, `paper33` or `full`.
     pub fn parse(s: &str) -> Result<DofSet> {
         match s {
             "paper27" => Ok(DofSet::Paper27),
             "vertical10" => Ok(DofSet::Vertical10),
             "vertical16" => Ok(DofSet::Vertical16),
+            "paper33" => Ok(DofSet::Paper33),
             "full" => Ok(DofSet::Full),
             _ => Err(VehicleError::Model(format!(
-                "unknown DOF set {s:?} (expected paper27, vertical10, vertical16 or full)"
+                "unknown DOF set {s:?} (expected paper27, vertical10, vertical16, paper33 or full)"
             ))),
         }
     }
@@ -70,6 +79,7 @@ impl DofSet {
             DofSet::Paper27 => "paper27",
             DofSet::Vertical10 => "vertical10",
             DofSet::Vertical16 => "vertical16",
+            DofSet::Paper33 => "paper33",
             DofSet::Full => "full",
         }
     }
@@ -86,6 +96,9 @@ impl DofSet {
             (DofSet::Vertical16, BodyKind::Wheelset) => &[X, Z],
             (DofSet::Vertical16, BodyKind::Bogie) => &[X, Z, Pitch],
             (DofSet::Vertical16, _) => &[Z, Pitch],
+            (DofSet::Paper33, BodyKind::Wheelset) => &[X, Y, Z, Roll],
+            (DofSet::Paper33, BodyKind::Bogie) => &[X, Y, Z, Roll, Pitch, Yaw],
+            (DofSet::Paper33, _) => &[Y, Z, Roll, Pitch, Yaw],
             (DofSet::Full, BodyKind::Wheelset) => &[Y, Z, Roll, Yaw],
             (DofSet::Full, _) => &[X, Y, Z, Roll, Pitch, Yaw],
         }
