@@ -1,14 +1,24 @@
-//! The `railtwin` command-line program. See `railtwin --help`.
+//! The `railtwin` command-line program. See `railtwin --help`; how the process
+//! ends (closed standard output, signals, panics) is [`railtwin::process`].
 
-use clap::Parser;
+use std::process::ExitCode;
 
-fn main() -> std::process::ExitCode {
-    let cli = railtwin::cli::Cli::parse();
-    match railtwin::cli::run(cli) {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
+use railtwin::process;
+
+fn main() -> ExitCode {
+    process::install_panic_hook();
+    process::install_signal_cleanup();
+    let cli = railtwin::cli::parse();
+    // A panic unwinds to here (dropping, and so removing, the temporary files
+    // on its way); the hook has already printed its line.
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| railtwin::cli::run(cli))) {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(e)) if process::is_closed_stdout_error(&e) => ExitCode::SUCCESS,
+        Ok(Err(e)) => {
             eprintln!("error: {e:#}");
-            std::process::ExitCode::from(2)
+            ExitCode::from(process::ERROR_EXIT)
         }
+        Err(_) if process::stdout_was_closed() => ExitCode::SUCCESS,
+        Err(_) => ExitCode::from(process::ERROR_EXIT),
     }
 }

@@ -20,6 +20,7 @@ use sim::scenario::Scenario;
 use sim::sensors::SensorChannels;
 
 use twin::run_folder::write_manifest;
+use twin::temp_files::RegisteredTemp;
 
 /// File format of the truth and sensor tables.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -45,7 +46,7 @@ pub const ROW_GROUP_SECONDS: f64 = 2.0;
 
 /// A table being written into a temporary file of its folder.
 struct TableFile {
-    tmp: tempfile::NamedTempFile,
+    tmp: RegisteredTemp,
     path: PathBuf,
     sink: Box<dyn RowSink>,
 }
@@ -71,15 +72,7 @@ fn open_table(
     metadata: &[(String, String)],
 ) -> Result<TableFile> {
     let dir = path.parent().unwrap_or(Path::new("."));
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(".railtwin-").suffix(".tmp");
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o644));
-    }
-    let tmp = builder
-        .tempfile_in(dir)
+    let tmp = RegisteredTemp::new_in(dir)
         .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
     let file = tmp
         .as_file()
@@ -104,7 +97,6 @@ impl TableFile {
             .with_context(|| format!("while writing {}", self.path.display()))?;
         self.tmp
             .persist(&self.path)
-            .map_err(|e| e.error)
             .with_context(|| format!("cannot move the finished file to {}", self.path.display()))?;
         Ok(())
     }
@@ -172,6 +164,9 @@ pub fn simulate_into(
         t.persist()?;
     }
     let mut entries = vec![("format", serde_json::json!(ext))];
+    if !run.warnings.is_empty() {
+        entries.push(("warnings", serde_json::json!(run.warnings)));
+    }
     entries.extend(extra.iter().cloned());
     write_manifest(
         dir,

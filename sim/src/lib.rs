@@ -43,8 +43,10 @@
 //! * [`free_wheelset`]: the free wheelset of Klingel's kinematic oscillation.
 //! * [`track`]: the track model under the wheels (rigid, or a co-moving
 //!   flexible track with its receptance and parameter sets).
-//! * [`scenario`]: the validated TOML scenario (embedded default).
-//! * [`run`]: the one place where the state is advanced in time.
+//! * [`scenario`]: the validated TOML scenario (embedded default); [`limits`]:
+//!   the limits of the inputs that size memory and work.
+//! * [`run`]: the one place where the state is advanced in time;
+//!   [`plausibility`]: the physical envelope a run's truth must stay in.
 //! * [`sensors`], [`noise`] and [`output`]: specific-force accelerometers,
 //!   ground truth, seedable sensor noise, anti-alias decimation and the CSV
 //!   columns; [`accelerometer`]: what a field IEPE accelerometer chain
@@ -60,9 +62,11 @@
 pub mod accelerometer;
 pub mod contact;
 pub mod free_wheelset;
+pub mod limits;
 pub mod multibody;
 pub mod noise;
 pub mod output;
+pub mod plausibility;
 pub mod run;
 pub mod scenario;
 pub mod sensors;

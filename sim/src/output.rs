@@ -27,6 +27,36 @@ use crate::sensors::SensorChannels;
 
 pub mod parquet;
 
+/// Steps in the anti-alias filter's window for decimation by `d` (its number
+/// of taps, [`anti_alias_taps`]): a run needs at least these before its first
+/// output sample.
+pub fn anti_alias_window_steps(d: usize) -> usize {
+    if d <= 1 {
+        1
+    } else {
+        ((27.5 * d as f64).ceil() as usize).next_multiple_of(2) + 1
+    }
+}
+
+/// Output samples at the end of a run of `steps` steps that are not written
+/// because the filter's window would reach past the run's last step: the
+/// samples k·d ≤ steps − 1 number ⌊(steps − 1)/d⌋ + 1, the written ones those
+/// with k·d + M/2 ≤ steps − 1.
+pub fn trimmed_end_samples(steps: usize, d: usize) -> usize {
+    if steps == 0 || d <= 1 {
+        return 0;
+    }
+    let last = steps - 1;
+    let half = (anti_alias_window_steps(d) - 1) / 2;
+    let all = last / d + 1;
+    let written = if last >= half {
+        (last - half) / d + 1
+    } else {
+        0
+    };
+    all - written
+}
+
 /// Blackman-windowed sinc low-pass taps (odd length, unit DC gain) for decimation by `d`.
 pub fn anti_alias_taps(d: usize) -> Vec<f64> {
     if d <= 1 {
@@ -692,6 +722,20 @@ mod tests {
             b += y * ph.cos();
         }
         2.0 * a.hypot(b) / m as f64
+    }
+
+    #[test]
+    fn the_filter_window_is_the_number_of_taps() {
+        for d in [1, 2, 5, 7, 25, 1000] {
+            assert_eq!(
+                anti_alias_window_steps(d),
+                anti_alias_taps(d).len(),
+                "d = {d}"
+            );
+        }
+        // 10 s at 1e-4 s and 2 kHz: 20 000 samples, the last 13 (6.5 ms) not written.
+        assert_eq!(trimmed_end_samples(100_000, 5), 13);
+        assert_eq!(trimmed_end_samples(100_000, 1), 0);
     }
 
     #[test]

@@ -29,7 +29,10 @@
 //!   the CRH380A's 1353 mm back-to-back and at 6.3 mm for 1360 mm, so the wheel is
 //!   then well up its flange);
 //! * wheel lift-off: a wheel without any loaded contact for longer than
-//!   `lift_off_duration_s` (50 ms).
+//!   `lift_off_duration_s` (50 ms);
+//! * for a scenario's run ([`run_scenario`]): forces outside the physical
+//!   envelope of [`crate::plausibility`] (negative Q, sustained Y/Q or ΔQ/Q₀
+//!   beyond the derailment limits, repeated lift-off).
 
 use nalgebra::Vector3;
 use vehicle_models::Vehicle;
@@ -48,6 +51,9 @@ use crate::track::co_moving::{CoMovingTrack, RailTruth};
 use crate::track::parameters::TrackParameters;
 use crate::track::roughness::{ShortWave, ShortWaveSetup};
 use crate::wheel_rail::{RigidTrack, TrackModel, WheelRail, WheelsetContact};
+
+/// Track beyond the front wheelset's last position that a run's track covers, m.
+pub const TRACK_END_MARGIN_M: f64 = 10.0;
 
 /// Why a run stopped early.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,6 +75,15 @@ pub enum StopReason {
         wheel: String,
         /// Lateral displacement relative to the rails, m.
         lateral_m: f64,
+    },
+    /// The truth left the physical envelope ([`crate::plausibility`]).
+    Implausible {
+        /// Time, s.
+        t: f64,
+        /// Wheel stem.
+        wheel: String,
+        /// Which bound, and the values.
+        what: String,
     },
     /// A wheel lost contact for too long.
     LiftOff {
@@ -96,6 +111,12 @@ impl std::fmt::Display for StopReason {
                 "flange climb at t = {t:.4} s: wheel {wheel}, wheelset {:.1} mm off the rail centre line",
                 lateral_m * 1e3
             ),
+            StopReason::Implausible { t, wheel, what } => {
+                write!(
+                    f,
+                    "implausible forces at t = {t:.4} s: wheel {wheel}: {what}"
+                )
+            }
             StopReason::LiftOff {
                 t,
                 wheel,
@@ -153,6 +174,9 @@ pub struct Simulation {
     /// k_H = 3N₀/(2δ₀) (N = C_H δ^{3/2}), N/m.
     pub static_contact_stiffness: f64,
     no_contact_time: Vec<f64>,
+    /// What the run should say about its input (a measured track held at its
+    /// end values beyond its last sample, allowed by `track.allow_short`).
+    pub warnings: Vec<String>,
     flange_climb_m: f64,
     lift_off_s: f64,
     phase_seconds: [f64; 3],
@@ -315,6 +339,7 @@ impl Simulation {
             static_loads,
             static_contact_stiffness: 1.5 * hz0.normal_force / hz0.approach,
             no_contact_time: vec![0.0; n_wheels],
+            warnings: Vec::new(),
             flange_climb_m: scenario.limits.flange_climb_lateral_m,
             lift_off_s: scenario.limits.lift_off_duration_s,
             phase_seconds: [0.0; 3],
@@ -340,7 +365,14 @@ impl Simulation {
     pub fn from_scenario(scenario: &Scenario) -> SimResult<Simulation> {
         let vehicle = vehicle_models::builtin::load(&scenario.vehicle)?;
         let length = Self::track_length(scenario, &vehicle);
-        let track: Box<dyn TrackModel> = match scenario.irregularities(length)? {
+        let irregularities = scenario.irregularities(length)?;
+        let warning = match &irregularities {
+            Some(t) if scenario.track.kind == "measured" => {
+                scenario.check_track_coverage(t, length - TRACK_END_MARGIN_M)?
+            }
+            _ => None,
+        };
+        let track: Box<dyn TrackModel> = match irregularities {
             None => Box::new(RigidTrack::perfect()),
             Some(t) => Box::new(RigidTrack::with_irregularities(
                 t.rails()?,
@@ -348,7 +380,9 @@ impl Simulation {
                 scenario.track.fade_in_m,
             )),
         };
-        Simulation::new(scenario, &vehicle, track)
+        let mut sim = Simulation::new(scenario, &vehicle, track)?;
+        sim.warnings.extend(warning);
+        Ok(sim)
     }
 
     /// Track position where the irregularities start to ramp in: 1 m ahead of the
@@ -375,7 +409,7 @@ impl Simulation {
             .collect();
         let span = xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
             - xs.iter().cloned().fold(f64::INFINITY, f64::min);
-        span + scenario.speed_mps * scenario.duration_s + 10.0
+        span + scenario.speed_mps * scenario.duration_s + TRACK_END_MARGIN_M
     }
 
     /// Turns the optional displacement/velocity channels on or off (default
@@ -657,6 +691,8 @@ pub struct RunOutcome {
     /// The truth rows end with the flexible track's columns
     /// ([`crate::output::track_columns`]).
     pub flexible_track: bool,
+    /// [`Simulation::warnings`].
+    pub warnings: Vec<String>,
 }
 
 impl RunOutcome {
@@ -703,6 +739,7 @@ pub fn run_scenario_with(
     let names = sim.sensor_names();
     let n_ws = sim.model.wheelsets.len();
     let flexible_track = sim.flexible_track().is_some();
+    let warnings = sim.warnings.clone();
     let (stop, steps) = drive(scenario, sim, progress, &mut |r| {
         rec.push(r);
         Ok(())
@@ -715,6 +752,7 @@ pub fn run_scenario_with(
         wheelsets: n_ws,
         channels,
         flexible_track,
+        warnings,
     })
 }
 
@@ -727,6 +765,8 @@ pub struct StreamedRun {
     pub steps: usize,
     /// Truth and sensor rows written.
     pub rows: (usize, usize),
+    /// [`Simulation::warnings`].
+    pub warnings: Vec<String>,
 }
 
 /// The layout of a scenario's tables without running it: the truth columns
@@ -755,6 +795,7 @@ pub fn run_scenario_streaming(
     progress: &mut dyn FnMut(usize, usize),
 ) -> SimResult<StreamedRun> {
     let (sim, mut rec) = start_run(scenario, channels)?;
+    let warnings = sim.warnings.clone();
     let (stop, steps) = drive(scenario, sim, progress, &mut |r| {
         rec.push_to(r, truth, sensors)
     })?;
@@ -768,6 +809,7 @@ pub fn run_scenario_streaming(
         stop,
         steps,
         rows: rec.rows(),
+        warnings,
     })
 }
 
@@ -791,7 +833,8 @@ fn start_run(
 }
 
 /// Steps `sim` to the scenario's end or a stop, handing each step's record to
-/// `record`; returns the stop and the steps completed.
+/// `record` and checking it against the physical envelope
+/// ([`crate::plausibility`]); returns the stop and the steps completed.
 fn drive(
     scenario: &Scenario,
     mut sim: Simulation,
@@ -801,12 +844,30 @@ fn drive(
     let total = scenario.step_count();
     let mut stop = None;
     let mut steps = 0;
+    let mut envelope = crate::plausibility::Envelope::new(
+        &sim.static_loads,
+        scenario.speed_mps,
+        scenario.limits.lift_off_duration_s,
+    );
+    let dt = scenario.time_step_s;
     for i in 0..total {
         match sim.step_record() {
-            Ok(r) => record(r).map_err(|e| SimError::Io {
-                path: "output tables".into(),
-                message: e.to_string(),
-            })?,
+            Ok(r) => {
+                record(r).map_err(|e| SimError::Io {
+                    path: "output tables".into(),
+                    message: e.to_string(),
+                })?;
+                let checked = r
+                    .wheelsets
+                    .iter()
+                    .enumerate()
+                    .try_for_each(|(k, c)| envelope.check(r.t, dt, k, c));
+                if let Err(e) = checked {
+                    stop = Some(e);
+                    steps += 1;
+                    break;
+                }
+            }
             Err(e) => {
                 stop = Some(e);
                 break;

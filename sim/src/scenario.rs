@@ -86,6 +86,11 @@ pub struct TrackSpec {
     /// file's range the track holds its end values.
     #[serde(default)]
     pub file: Option<String>,
+    /// A measured track shorter than the run is accepted (held at its end
+    /// values beyond, with a warning in the manifest) instead of refused
+    /// (`--allow-short-track`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub allow_short: bool,
     /// Length over which the irregularities are ramped in under the rear wheelset, m.
     #[serde(default = "default_fade")]
     pub fade_in_m: f64,
@@ -207,6 +212,11 @@ impl Default for OutputSpec {
     }
 }
 
+/// Length of track beyond speed × duration that a run may use (the vehicle's
+/// wheelbase and the 10 m margin of [`crate::run::Simulation::track_length`];
+/// the longest built-in vehicle spans 17.5 m between its outer wheelsets), m.
+pub const TRACK_MARGIN_M: f64 = 100.0;
+
 /// Stop criteria (railtwin choices, documented in [`crate::run`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -217,6 +227,9 @@ pub struct LimitSpec {
     /// Longest time a wheel may be without contact, s.
     #[serde(default = "default_lift")]
     pub lift_off_duration_s: f64,
+    /// Allow a speed above [`crate::limits::MAX_SPEED_MPS`] (`--allow-extreme`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub allow_extreme: bool,
 }
 
 fn default_climb() -> f64 {
@@ -231,6 +244,7 @@ impl Default for LimitSpec {
         LimitSpec {
             flange_climb_lateral_m: default_climb(),
             lift_off_duration_s: default_lift(),
+            allow_extreme: false,
         }
     }
 }
@@ -238,6 +252,16 @@ impl Default for LimitSpec {
 impl Scenario {
     /// Parses and validates a scenario; `source_name` is used in messages.
     pub fn from_toml_str(text: &str, source_name: &str) -> SimResult<Scenario> {
+        Scenario::from_toml_str_allowing(text, source_name, false)
+    }
+
+    /// [`Scenario::from_toml_str`]; with `allow_extreme` (`--allow-extreme`)
+    /// `limits.allow_extreme` is set before the scenario is validated.
+    pub fn from_toml_str_allowing(
+        text: &str,
+        source_name: &str,
+        allow_extreme: bool,
+    ) -> SimResult<Scenario> {
         let parse_error = |e: toml::de::Error| SimError::Parse {
             source_name: source_name.to_string(),
             message: e.to_string().trim_end().to_string(),
@@ -248,6 +272,7 @@ impl Scenario {
         if !table.contains_key("time_step_s") {
             s.time_step_s = s.track.model.default_time_step_s();
         }
+        s.limits.allow_extreme |= allow_extreme;
         s.validate(source_name)?;
         Ok(s)
     }
@@ -260,14 +285,26 @@ impl Scenario {
 
     /// `default` or a scenario file path.
     pub fn load(name_or_path: &str) -> SimResult<Scenario> {
+        Scenario::load_allowing(name_or_path, false)
+    }
+
+    /// [`Scenario::load`]; with `allow_extreme` (`--allow-extreme`) the speed
+    /// limit [`crate::limits::MAX_SPEED_MPS`] is lifted.
+    pub fn load_allowing(name_or_path: &str, allow_extreme: bool) -> SimResult<Scenario> {
         if name_or_path == "default" {
-            return Ok(Scenario::default_scenario());
+            let mut s = Scenario::default_scenario();
+            s.limits.allow_extreme |= allow_extreme;
+            return Ok(s);
         }
-        let text = std::fs::read_to_string(name_or_path).map_err(|e| SimError::Io {
+        let text = track_data::input_file::read_text_capped(
+            std::path::Path::new(name_or_path),
+            track_data::input_file::MAX_TOML_BYTES,
+        )
+        .map_err(|e| SimError::Io {
             path: name_or_path.to_string(),
             message: e.to_string(),
         })?;
-        Scenario::from_toml_str(&text, name_or_path)
+        Scenario::from_toml_str_allowing(&text, name_or_path, allow_extreme)
     }
 
     /// Serialises the scenario as run (for the manifest).
@@ -306,6 +343,33 @@ impl Scenario {
         pos("duration_s", self.duration_s)?;
         pos("time_step_s", self.time_step_s)?;
         pos("output_rate_hz", self.output_rate_hz)?;
+        use crate::limits::{self, at_least, at_most};
+        at_least(
+            src,
+            "time_step_s",
+            self.time_step_s,
+            limits::MIN_TIME_STEP_S,
+            "s",
+            "a finer step only adds cost",
+        )?;
+        if !self.limits.allow_extreme {
+            at_most(
+                src,
+                "speed_mps",
+                self.speed_mps,
+                limits::MAX_SPEED_MPS,
+                "m/s",
+                "above the rail speed record; --allow-extreme or `[limits] allow_extreme = true` lifts it",
+            )?;
+        }
+        at_most(
+            src,
+            "duration_s",
+            self.duration_s / self.time_step_s,
+            limits::MAX_STEPS,
+            "time steps",
+            "duration_s / time_step_s",
+        )?;
         if self.time_step_s > 1e-3 {
             return bad(
                 "time_step_s",
@@ -326,8 +390,32 @@ impl Scenario {
                 ),
             );
         }
+        at_most(
+            src,
+            "output_rate_hz",
+            self.decimation() as f64,
+            limits::MAX_DECIMATION as f64,
+            "time steps per output sample",
+            "the anti-alias filter holds 27.5 × that many steps of every channel",
+        )?;
         if self.step_count() < 1 {
             return bad("duration_s", "shorter than one time step".into());
+        }
+        // The zero-delay anti-alias filter needs its whole window of steps
+        // before the first output sample can be written (crate::output).
+        let window = crate::output::anti_alias_window_steps(self.decimation());
+        if self.step_count() < window {
+            return bad(
+                "duration_s",
+                format!(
+                    "{} s is too short to fill the anti-alias filter: at least {} steps = {} s at time_step_s {} s and output_rate_hz {} Hz",
+                    limits::show(self.duration_s),
+                    window,
+                    limits::show(window as f64 * self.time_step_s),
+                    limits::show(self.time_step_s),
+                    limits::show(self.output_rate_hz)
+                ),
+            );
         }
         let t = &self.track;
         match t.kind.as_str() {
@@ -340,13 +428,41 @@ impl Scenario {
                 let band = self.band(spec);
                 band.validate()
                     .map_err(|e| SimError::invalid(src, "track.band_m", format!("{e}")))?;
+                at_most(
+                    src,
+                    "track.band_m",
+                    band.lambda_max_m / band.lambda_min_m,
+                    limits::MAX_BAND_RATIO,
+                    "(λ_max/λ_min)",
+                    "wider than any track spectrum",
+                )?;
                 if let Some(dx) = t.dx_m {
                     pos("track.dx_m", dx)?;
+                    at_least(
+                        src,
+                        "track.dx_m",
+                        dx,
+                        limits::MIN_DX_M,
+                        "m",
+                        "finer than any track record",
+                    )?;
                 }
+                self.check_synthesis_work(src, band)?;
             }
             "measured" => {
                 if t.file.is_none() {
                     return bad("track.file", "a measured track needs a CSV file".into());
+                }
+                if let Some(dx) = t.dx_m {
+                    pos("track.dx_m", dx)?;
+                    at_least(
+                        src,
+                        "track.dx_m",
+                        dx,
+                        limits::MIN_DX_M,
+                        "m",
+                        "finer than any track record",
+                    )?;
                 }
             }
             k => {
@@ -428,6 +544,68 @@ impl Scenario {
             self.limits.lift_off_duration_s,
         )?;
         Ok(())
+    }
+
+    /// The samples and cosine terms the synthetic track implies, before it is
+    /// synthesised: the track covers the run (speed × duration plus at most
+    /// [`TRACK_MARGIN_M`] for the vehicle and the run-in) and at least λ_max.
+    fn check_synthesis_work(&self, src: &str, band: WavelengthBand) -> SimResult<()> {
+        use crate::limits::{self, at_most};
+        let dx = self.track.dx_m.unwrap_or(band.lambda_min_m / 8.0);
+        let length = (self.speed_mps * self.duration_s + TRACK_MARGIN_M).max(band.lambda_max_m);
+        let samples = length / dx + 1.0;
+        at_most(
+            src,
+            "track.dx_m",
+            samples,
+            track_data::synthesis::MAX_SAMPLES as f64,
+            "samples",
+            "track length / dx",
+        )?;
+        let (f_lo, f_hi) = band.frequency_range();
+        let cosines = (samples * dx * (f_hi - f_lo)).clamp(
+            track_data::synthesis::MIN_COSINES as f64,
+            track_data::synthesis::MAX_COSINES as f64,
+        );
+        at_most(
+            src,
+            "track.band_m",
+            samples * cosines,
+            limits::MAX_SYNTHESIS_TERMS,
+            "cosine terms × samples",
+            "the synthesis work of the band over the run's track length",
+        )
+    }
+
+    /// Whether the measured `track` reaches `x_needed_m` (where the front
+    /// wheelset is at the end of the run; the track origin is under the rear
+    /// wheelset at t = 0): `Ok(None)` if so, an error if not, or with
+    /// `track.allow_short` the warning the run's manifest carries.
+    pub fn check_track_coverage(
+        &self,
+        track: &TrackIrregularity,
+        x_needed_m: f64,
+    ) -> SimResult<Option<String>> {
+        let end = track.x_m(track.len().saturating_sub(1));
+        if end >= x_needed_m {
+            return Ok(None);
+        }
+        let file = self.track.file.as_deref().unwrap_or("");
+        let what = format!(
+            "the measured track {file} ends at x = {end:.1} m, but the run reaches x = {x_needed_m:.1} m ({:.1} m short)",
+            x_needed_m - end
+        );
+        if self.track.allow_short {
+            Ok(Some(format!("{what}: held at its end values beyond")))
+        } else {
+            Err(SimError::invalid(
+                "scenario",
+                "track.file",
+                format!(
+                    "{what}; shorten duration_s, or set track.allow_short = true (--allow-short-track) to hold its end values"
+                ),
+            ))
+        }
     }
 
     /// The wavelength band a synthetic track is synthesised in (`track.band_m`,
@@ -587,6 +765,58 @@ mod tests {
         let mut perfect = s.clone();
         perfect.track.kind = "perfect".into();
         assert!(perfect.synthetic_band().is_none());
+    }
+
+    #[test]
+    fn inputs_that_size_the_work_are_bounded_before_anything_is_allocated() {
+        let with = |from: &str, to: &str| {
+            let t = DEFAULT_SCENARIO.replace(from, to);
+            assert_ne!(t, DEFAULT_SCENARIO, "{from:?} is in the default scenario");
+            Scenario::from_toml_str(&t, "test.toml")
+        };
+        let err = |from: &str, to: &str| with(from, to).unwrap_err().to_string();
+        for dt in ["1e-300", "5e-324", "1e-104", "1e-8"] {
+            let e = err("time_step_s = 1e-4", &format!("time_step_s = {dt}"));
+            assert!(e.contains("time_step_s") && e.contains("1e-7"), "{e}");
+            assert!(e.len() < 300, "short message: {e}");
+        }
+        let e = err("speed_mps = 70.0", "speed_mps = 555.0");
+        assert!(
+            e.contains("speed_mps") && e.contains("555") && e.contains("200"),
+            "{e}"
+        );
+        let t = format!("{DEFAULT_SCENARIO}\n[limits]\nallow_extreme = true\n")
+            .replace("speed_mps = 70.0", "speed_mps = 555.0");
+        let s = Scenario::from_toml_str(&t, "test.toml").unwrap();
+        assert!(s.limits.allow_extreme && s.speed_mps == 555.0);
+        assert!(s.to_json().to_string().contains("allow_extreme"));
+        // Not set: not written (the manifests of ordinary runs are unchanged).
+        let json = Scenario::default_scenario().to_json().to_string();
+        assert!(!json.contains("allow_extreme"), "{json}");
+        let e = err("band_m = [2.0, 200.0]", "band_m = [2.0, 200000.0]");
+        assert!(e.contains("track.band_m") && e.contains("100000"), "{e}");
+        let e = err("duration_s = 10.0", "duration_s = 6000.0");
+        assert!(
+            e.contains("track.band_m") && e.contains("cosine terms"),
+            "{e}"
+        );
+        let e = err("dx_m = 0.25", "dx_m = 1e-9");
+        assert!(e.contains("track.dx_m") && e.contains("1e-9"), "{e}");
+        let e = err("dx_m = 0.25", "dx_m = 1e-6");
+        assert!(e.contains("track.dx_m") && e.contains("samples"), "{e}");
+        let e = err("duration_s = 10.0", "duration_s = 0.002");
+        assert!(
+            e.contains("duration_s") && e.contains("anti-alias") && e.contains("139 steps"),
+            "{e}"
+        );
+        let e = err("duration_s = 10.0", "duration_s = 1e300");
+        assert!(e.contains("duration_s") && e.contains("time steps"), "{e}");
+        let e = err("output_rate_hz = 2000.0", "output_rate_hz = 1.0");
+        assert!(e.contains("output_rate_hz") && e.contains("10000"), "{e}");
+        with("duration_s = 10.0", "duration_s = 3600.0").unwrap();
+        // Just inside every limit is accepted.
+        with("duration_s = 10.0", "duration_s = 0.0139").unwrap();
+        with("speed_mps = 70.0", "speed_mps = 200.0").unwrap();
     }
 
     #[test]

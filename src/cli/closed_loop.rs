@@ -45,6 +45,15 @@ pub struct ClosedLoopArgs {
     /// Print summary.json on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Allow a speed above 200 m/s (`sim::limits::MAX_SPEED_MPS`).
+    #[arg(long)]
+    pub allow_extreme: bool,
+    /// Accept a measured track shorter than the run (held at its end values, with a warning in the manifest).
+    #[arg(long)]
+    pub allow_short_track: bool,
+    /// Refuse a run whose estimated memory exceeds this, GB [default: half of the machine's memory].
+    #[arg(long)]
+    pub max_memory_gb: Option<f64>,
 }
 
 /// Runs the command.
@@ -76,7 +85,10 @@ pub fn run(a: ClosedLoopArgs) -> Result<()> {
         a.sensors.clone().unwrap_or(defaults.sensors),
         method,
     )?;
-    let scenario = Scenario::load(&a.scenario)?;
+    super::check_out_folder("--out", &a.out)?;
+    let mut scenario = Scenario::load_allowing(&a.scenario, a.allow_extreme)?;
+    scenario.track.allow_short |= a.allow_short_track;
+    check_memory(&case, &scenario, a.max_memory_gb)?;
     let s = ClosedLoopSettings {
         case,
         scenario_name: a.scenario.clone(),
@@ -112,4 +124,30 @@ pub fn run(a: ClosedLoopArgs) -> Result<()> {
         Err(e) => eprintln!("warning: no report written: {e:#}"),
     }
     Ok(())
+}
+
+/// The memory of the in-memory run and of its identification against the
+/// budget ([`crate::memory_budget`]), before either starts.
+fn check_memory(case: &Case, sc: &Scenario, max_memory_gb: Option<f64>) -> Result<()> {
+    let (truth, sensors) = sim::run::table_layout(sc)?;
+    // Sensor columns: three axes per sensor plus the time column, kept twice
+    // (clean and noisy).
+    let columns = truth.len() + 2 * (3 * sensors.len() + 1);
+    let sim_bytes = crate::memory_budget::simulation_bytes(sc, columns);
+    let vehicle = vehicle_models::builtin::load(&sc.vehicle)?;
+    let samples = (sc.duration_s * sc.output_rate_hz).round() as usize + 1;
+    let id = twin::identify::estimate_memory(
+        &vehicle,
+        &case.identify_settings(),
+        samples,
+        1.0 / sc.output_rate_hz,
+    )?;
+    crate::memory_budget::check(
+        &format!(
+            "the closed loop (simulation {:.2} GB, identification {id})",
+            sim_bytes / 1e9
+        ),
+        sim_bytes + id.bytes,
+        max_memory_gb,
+    )
 }

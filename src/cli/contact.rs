@@ -202,7 +202,10 @@ fn parse_list(name: &str, s: &str) -> Result<Vec<f64>> {
 
 fn check_positive(name: &str, v: f64, unit: &str) -> Result<()> {
     if !(v.is_finite() && v > 0.0) {
-        bail!("invalid {name}: got {v}, expected a positive number of {unit}");
+        bail!(
+            "invalid {name}: got {}, expected a positive number of {unit}",
+            sim::limits::show(v)
+        );
     }
     Ok(())
 }
@@ -409,9 +412,25 @@ fn conicity(a: ConicityArgs) -> Result<()> {
     Ok(())
 }
 
+/// Largest contact-ellipse semi-axis, mm: wheel/rail contact patches have
+/// semi-axes of a few mm (docs/rail.md §3.2); 100 mm is wider than a rail head.
+const MAX_SEMI_AXIS_MM: f64 = 100.0;
+
+/// Most creep-force rows (ξ × η × φ values) of one call.
+const MAX_CREEP_ROWS: usize = 1_000_000;
+
 fn creep(a: CreepArgs) -> Result<()> {
     check_positive("--a-mm", a.a_mm, "mm")?;
     check_positive("--b-mm", a.b_mm, "mm")?;
+    for (name, v) in [("--a-mm", a.a_mm), ("--b-mm", a.b_mm)] {
+        if v > MAX_SEMI_AXIS_MM {
+            bail!(
+                "invalid {name}: {} mm is above the limit {MAX_SEMI_AXIS_MM} mm (wider than a rail head)",
+                sim::limits::show(v)
+            );
+        }
+    }
+    check_positive("--g-pa", a.g_pa, "Pa")?;
     if !(a.normal_n.is_finite() && a.normal_n >= 0.0) {
         bail!(
             "invalid --normal-n: got {} N, expected a finite force ≥ 0 (a negative load is impossible)",
@@ -432,7 +451,11 @@ fn creep(a: CreepArgs) -> Result<()> {
         shear_modulus: a.g_pa,
         poisson: a.poisson,
     };
-    let mut rows = Vec::with_capacity(xi.len() * eta.len() * phi.len());
+    let n_rows = xi.len().saturating_mul(eta.len()).saturating_mul(phi.len());
+    if n_rows > MAX_CREEP_ROWS {
+        bail!("--xi × --eta × --phi-per-m give {n_rows} rows, more than {MAX_CREEP_ROWS}");
+    }
+    let mut rows = Vec::with_capacity(n_rows);
     for &x in &xi {
         for &e in &eta {
             for &p in &phi {
@@ -452,6 +475,14 @@ fn creep(a: CreepArgs) -> Result<()> {
                 let f = model
                     .forces(&input)
                     .with_context(|| format!("creep forces at ξ = {x}, η = {e}, φ = {p} 1/m"))?;
+                if !(f.fx.is_finite() && f.fy.is_finite() && f.mz.is_none_or(f64::is_finite)) {
+                    bail!(
+                        "creep forces at ξ = {x}, η = {e}, φ = {p} 1/m are not finite for a = {} mm, b = {} mm, N = {} N: the inputs are outside the law's range",
+                        sim::limits::show(a.a_mm),
+                        sim::limits::show(a.b_mm),
+                        sim::limits::show(a.normal_n)
+                    );
+                }
                 rows.push((x, e, p, f));
             }
         }

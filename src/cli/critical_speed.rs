@@ -90,11 +90,58 @@ pub struct CriticalSpeedArgs {
     /// Linear method: output folder for root_locus.csv and root_locus.svg.
     #[arg(long, default_value = "out/critical-speed")]
     pub out: PathBuf,
+    /// Allow speeds above 720 km/h (200 m/s, `sim::limits::MAX_SPEED_MPS`).
+    #[arg(long)]
+    pub allow_extreme: bool,
+}
+
+/// Longest simulated ramp of the nonlinear method, s (an hour).
+const MAX_RAMP_S: f64 = 3600.0;
+
+/// The speeds and the deceleration against their limits, before any work.
+fn check_limits(a: &CriticalSpeedArgs) -> Result<()> {
+    use sim::limits::{MAX_SPEED_MPS, show};
+    check_speed("from-kmh", a.from_kmh)?;
+    check_speed("to-kmh", a.to_kmh)?;
+    if !a.allow_extreme {
+        for (name, v) in [("from-kmh", a.from_kmh), ("to-kmh", a.to_kmh)] {
+            if v > MAX_SPEED_MPS * 3.6 {
+                bail!(
+                    "--{name} {} km/h: above the limit {} km/h (above the rail speed record); --allow-extreme lifts it",
+                    show(v),
+                    MAX_SPEED_MPS * 3.6
+                );
+            }
+        }
+    }
+    if matches!(a.method, Method::Nonlinear | Method::Both) {
+        let d = a.deceleration_mps2;
+        if !(d.is_finite() && d > 0.0) {
+            bail!(
+                "--deceleration-mps2 {}: expected a finite deceleration > 0 m/s²",
+                show(d)
+            );
+        }
+        let ramp_s = (a.from_kmh - a.to_kmh).abs() / 3.6 / d;
+        if ramp_s > MAX_RAMP_S {
+            bail!(
+                "--deceleration-mps2 {} m/s²: the ramp {} -> {} km/h would take {} s of simulated time, more than the limit {MAX_RAMP_S} s",
+                show(d),
+                show(a.from_kmh),
+                show(a.to_kmh),
+                show(ramp_s)
+            );
+        }
+    }
+    Ok(())
 }
 
 fn check_speed(name: &str, v: f64) -> Result<()> {
     if !(v.is_finite() && v > 0.0) {
-        bail!("--{name}: {v} is not a finite speed > 0 km/h");
+        bail!(
+            "--{name}: {} is not a finite speed > 0 km/h",
+            sim::limits::show(v)
+        );
     }
     Ok(())
 }
@@ -225,6 +272,7 @@ fn nonlinear(a: &CriticalSpeedArgs) -> Result<f64> {
 
 /// Runs the command.
 pub fn run(a: CriticalSpeedArgs) -> Result<()> {
+    check_limits(&a)?;
     match a.method {
         Method::Linear => linear(&a).map(|_| ()),
         Method::Nonlinear => nonlinear(&a).map(|_| ()),

@@ -65,6 +65,9 @@ pub struct IdentifyArgs {
     /// displacement (m) and angle (rad) state of the twin (dp and dp-steady), or `none` [default: 0.01].
     #[arg(long, allow_hyphen_values = true, value_parser = parse_dummy_std)]
     pub dummy_std: Option<DummyStd>,
+    /// Refuse an identification whose estimated memory exceeds this, GB [default: half of the machine's memory].
+    #[arg(long)]
+    pub max_memory_gb: Option<f64>,
 }
 
 /// Runs the command.
@@ -78,6 +81,17 @@ pub fn run(a: IdentifyArgs) -> Result<()> {
     }
     if a.latency_s.is_some() && method != MethodName::FixedLag {
         bail!("--latency-s applies to --method fixed-lag only");
+    }
+    if let Some(o) = &a.out {
+        super::check_out_folder("--out", o)?;
+    }
+    if let Some(p) = &a.export_problem {
+        if p.is_dir() {
+            bail!(
+                "--export-problem {}: is a folder; expected the path of the JSON file to write",
+                p.display()
+            );
+        }
     }
     let manifest = read_manifest(&a.run.join("manifest.json"))?;
     let vehicle_name = a
@@ -106,6 +120,12 @@ pub fn run(a: IdentifyArgs) -> Result<()> {
     if let Some(DummyStd(d)) = a.dummy_std {
         settings.dummy_std = d;
     }
+    let estimate = twin::identify::estimate_memory(&vehicle, &settings, record.t.len(), dt)?;
+    crate::memory_budget::check(
+        &format!("the identification ({estimate})"),
+        estimate.bytes,
+        a.max_memory_gb,
+    )?;
     let id = identify(&vehicle, &record, &settings)?;
     let out = a.out.clone().unwrap_or_else(|| a.run.clone());
     let lambda_choice = lambda_choice_name(&id, &settings.lambda);
@@ -174,7 +194,10 @@ fn parse_dummy_std(s: &str) -> Result<DummyStd> {
         return Ok(DummyStd(None));
     }
     match s.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(DummyStd(Some(v))),
+        Ok(v) => {
+            twin::identify::check_dummy_std(v)?;
+            Ok(DummyStd(Some(v)))
+        }
         _ => bail!(
             "--dummy-std {s:?}: expected `none` or a finite σ > 0 (m for displacements, rad for angles)"
         ),

@@ -72,6 +72,25 @@ pub enum Command {
     Demo(demo::DemoCommand),
 }
 
+/// The command-line definition: [`Cli`] with negative numbers accepted as
+/// option values everywhere (`--speed-mps -1` is the value -1, refused by the
+/// command's own check with its message, not an unknown option `-1`).
+pub fn command() -> clap::Command {
+    fn negative_numbers(c: clap::Command) -> clap::Command {
+        c.allow_negative_numbers(true)
+            .mut_subcommands(negative_numbers)
+    }
+    negative_numbers(<Cli as clap::CommandFactory>::command())
+}
+
+/// Parses the process's command line with [`command`]; on a usage error
+/// clap prints it and exits (code 2).
+pub fn parse() -> Cli {
+    use clap::FromArgMatches;
+    let matches = command().get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
+
 /// Runs one parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
@@ -88,6 +107,15 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Sweep(c) => sweep::run(c),
         Command::Demo(c) => demo::run(c),
     }
+}
+
+/// `Err` when the output folder `path` of `option` exists and is not a
+/// folder (checked before any work, so a long run never ends on it).
+pub fn check_out_folder(option: &str, path: &std::path::Path) -> Result<()> {
+    if path.exists() && !path.is_dir() {
+        anyhow::bail!("{option} {}: exists and is not a folder", path.display());
+    }
+    Ok(())
 }
 
 /// `--dofs`: the DOF sets of `vehicle_models` (listed in the help, any other

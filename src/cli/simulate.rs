@@ -34,11 +34,22 @@ pub struct SimulateArgs {
     /// File format of the truth and sensor tables.
     #[arg(long, value_enum, default_value = "csv")]
     pub format: TableFormat,
+    /// Allow a speed above 200 m/s (`sim::limits::MAX_SPEED_MPS`).
+    #[arg(long)]
+    pub allow_extreme: bool,
+    /// Accept a measured track shorter than the run (held at its end values, with a warning in the manifest).
+    #[arg(long)]
+    pub allow_short_track: bool,
+    /// Refuse a run whose estimated memory exceeds this, GB [default: half of the machine's memory].
+    #[arg(long)]
+    pub max_memory_gb: Option<f64>,
 }
 
 /// Runs the command.
 pub fn run(a: SimulateArgs) -> Result<()> {
-    let mut sc = Scenario::load(&a.scenario)?;
+    crate::cli::check_out_folder("--out", &a.out)?;
+    let mut sc = Scenario::load_allowing(&a.scenario, a.allow_extreme)?;
+    sc.track.allow_short |= a.allow_short_track;
     if let Some(v) = a.speed_mps {
         sc.speed_mps = v;
     }
@@ -55,6 +66,11 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         sc.track.seed = Some(s);
     }
     sc.validate(&format!("{} with the command-line overrides", a.scenario))?;
+    crate::memory_budget::check(
+        "the simulation's track",
+        crate::memory_budget::simulation_bytes(&sc, 0),
+        a.max_memory_gb,
+    )?;
     // indicatif draws only when stderr is a terminal and stays quiet otherwise.
     let bar = indicatif::ProgressBar::new(0);
     bar.set_style(

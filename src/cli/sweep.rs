@@ -50,6 +50,9 @@ pub struct RunArgs {
     /// Only shard I of N (0 <= I < N): the runs with index mod N = I.
     #[arg(long)]
     pub shard: Option<String>,
+    /// Refuse a sweep whose largest run, times the runs at once, needs more memory than this, GB [default: half of the machine's memory].
+    #[arg(long)]
+    pub max_memory_gb: Option<f64>,
 }
 
 /// Options of `sweep slurm`.
@@ -143,6 +146,25 @@ pub fn run(c: SweepCommand) -> Result<()> {
         SweepCommand::Run(a) => {
             let f = SweepFile::load(&a.file)?;
             let shard = a.shard.as_deref().map(Shard::parse).transpose()?;
+            super::check_out_folder("--out", &a.out)?;
+            let runs = f.runs()?;
+            let largest = runs
+                .iter()
+                .filter_map(|r| r.scenario.as_ref().ok())
+                .map(|sc| crate::memory_budget::simulation_bytes(sc, 0))
+                .fold(0.0, f64::max);
+            let jobs = a
+                .jobs
+                .unwrap_or_else(rayon::current_num_threads)
+                .min(runs.len().max(1));
+            crate::memory_budget::check(
+                &format!(
+                    "the sweep ({jobs} runs at once, the largest track {:.2} GB)",
+                    largest / 1e9
+                ),
+                largest * jobs as f64,
+                a.max_memory_gb,
+            )?;
             let t = run_sweep(&f, &a.out, a.jobs, shard)?;
             println!(
                 "{} runs: {} finished before, {} complete, {} failed (folder {})",

@@ -210,8 +210,9 @@ fn axis_values(key: &str, v: &toml::Value) -> Result<Vec<serde_json::Value>, Str
 impl SweepFile {
     /// Reads and checks a sweep file.
     pub fn load(path: &Path) -> Result<SweepFile> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read the sweep file {}", path.display()))?;
+        let text =
+            track_data::input_file::read_text_capped(path, track_data::input_file::MAX_TOML_BYTES)
+                .with_context(|| format!("cannot read the sweep file {}", path.display()))?;
         Self::parse(&text, path)
     }
 

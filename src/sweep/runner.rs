@@ -116,6 +116,7 @@ fn failure_of(stop: &StopReason) -> &'static str {
         StopReason::Divergence { .. } => "divergence",
         StopReason::FlangeClimb { .. } => "flange_climb",
         StopReason::LiftOff { .. } => "lift_off",
+        StopReason::Implausible { .. } => "implausible",
     }
 }
 

@@ -18,7 +18,8 @@
 //! * [`spline`]: the C² cubic spline behind profiles and track evaluation;
 //! * [`roughness`]: short-wave rail roughness (CNOSSOS-EU 1/3-octave spectra,
 //!   random profiles of one rail, the contact filter);
-//! * [`defects`]: rail welds and wheel out-of-roundness (polygons, flats).
+//! * [`defects`]: rail welds and wheel out-of-roundness (polygons, flats);
+//! * [`input_file`]: reading an input file with a cap on its size.
 //!
 //! ## Units and signs
 //! SI throughout: positions in m, wavenumbers in rad/m ([`AngularWavenumber`])
@@ -32,6 +33,7 @@
 
 pub mod defects;
 pub mod error;
+pub mod input_file;
 pub mod irregularity;
 pub mod measured;
 pub mod profile;

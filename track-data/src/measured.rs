@@ -36,15 +36,20 @@ use crate::spectra::Component;
 use crate::spline::{CubicSpline, EndCondition};
 use crate::table::Table;
 
+/// Smallest resampling step, m: three decades below the 1 mm sample spacing
+/// of rail roughness records (EN 15610:2019, *Rail roughness measurement*).
+pub const MIN_DX_M: f64 = 1e-6;
+
 /// Largest accepted spacing between rows, as a multiple of the median spacing.
 pub const MAX_GAP_RATIO: f64 = 5.0;
 
 /// Reads and resamples a measured irregularity CSV (see the module docs).
 pub fn read_measured_csv(path: &Path, dx_m: Option<f64>) -> Result<TrackIrregularity> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = crate::input_file::read_text_capped(path, crate::input_file::MAX_CSV_BYTES)
+        .map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
     parse_measured_csv(&text, path, dx_m)
 }
 
@@ -220,6 +225,24 @@ pub fn parse_measured_csv(
             format!("a finite spacing > 0 m and at most the record span {span} m"),
         ));
     }
+    if dx < MIN_DX_M {
+        return Err(Error::invalid(
+            "dx_m",
+            dx,
+            format!("a spacing of at least {MIN_DX_M:e} m (finer than any track record)"),
+        ));
+    }
+    let samples = span / dx + 1.0;
+    if samples > crate::synthesis::MAX_SAMPLES as f64 {
+        return Err(Error::invalid(
+            "dx_m",
+            dx,
+            format!(
+                "a spacing giving at most {} samples over the record span {span} m (this one gives {samples:.3e})",
+                crate::synthesis::MAX_SAMPLES
+            ),
+        ));
+    }
     // The four components at the file's x.
     let zero = vec![0.0; n];
     let rail = |l, r, f: fn(f64, f64) -> f64| -> Option<Vec<f64>> {
@@ -369,6 +392,12 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("dx_m"), "{e}");
+        for (dx, why) in [(1e-9, "at least"), (1e-6, "samples")] {
+            let e = parse("x_m,gauge_mm\n0,1\n1000,1\n", Some(dx))
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("dx_m") && e.contains(why), "{dx}: {e}");
+        }
     }
 
     #[test]

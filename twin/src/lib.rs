@@ -31,7 +31,8 @@
 //! * [`closed_loop`] — the whole loop;
 //! * [`cases`] — `default`, `lab`, `highspeed`;
 //! * [`inverse_model`] — the vehicle's state space as the inverse solver's model;
-//! * [`output`] — atomic file writing.
+//! * [`output`] — atomic file writing;
+//! * [`temp_files`] — the live temporary files a signal handler removes.
 
 pub mod band_limit;
 pub mod cases;
@@ -45,3 +46,4 @@ pub mod records;
 pub mod results;
 pub mod run_folder;
 pub mod scoring;
+pub mod temp_files;

@@ -11,7 +11,8 @@ use anyhow::{Context, Result};
 ///
 /// The data goes to a temporary file in the same folder (so the final rename
 /// cannot cross file systems) and replaces `path` only once `fill` succeeded
-/// and the data is flushed. On any error the temporary file is removed.
+/// and the data is flushed. On any error the temporary file is removed; while
+/// it exists it is in [`crate::temp_files`], so a signal handler removes it too.
 pub fn write_atomically<F>(path: &Path, fill: F) -> Result<()>
 where
     F: FnOnce(&mut dyn Write) -> Result<()>,
@@ -24,17 +25,7 @@ where
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create output folder {}", dir.display()))?;
     }
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(".railtwin-").suffix(".tmp");
-    // A temporary file is private (0600); a result file is for the user to share
-    // like any other file they create.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o644));
-    }
-    let mut tmp = builder
-        .tempfile_in(dir)
+    let mut tmp = crate::temp_files::RegisteredTemp::new_in(dir)
         .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
     {
         let mut buffered = std::io::BufWriter::new(tmp.as_file_mut());
@@ -47,7 +38,6 @@ where
         .sync_all()
         .with_context(|| format!("while writing {}", path.display()))?;
     tmp.persist(path)
-        .map_err(|e| e.error)
         .with_context(|| format!("cannot move the finished file to {}", path.display()))?;
     Ok(())
 }

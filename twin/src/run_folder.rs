@@ -73,13 +73,28 @@ pub fn write_simulation(
     if sc.output.sensors {
         write_sensor_rows(&dir.join("sensors.csv"), &scols, &out.recorder.sensor_rows)?;
     }
-    write_manifest(dir, sc, out.stop.as_ref(), out.steps, &tcols, &scols, extra)
+    let mut entries: Vec<(&str, serde_json::Value)> = Vec::new();
+    if !out.warnings.is_empty() {
+        entries.push(("warnings", serde_json::json!(out.warnings)));
+    }
+    entries.extend(extra.iter().cloned());
+    write_manifest(
+        dir,
+        sc,
+        out.stop.as_ref(),
+        out.steps,
+        &tcols,
+        &scols,
+        &entries,
+    )
 }
 
 /// Writes a run's `manifest.json` atomically: `railtwin_version`, `status`
 /// (`partial` when the run stopped early), `stop_reason`, `steps_completed`,
 /// `seed`, `scenario` as run, the column lists of the tables the scenario
-/// writes and the anti-alias filter, then the `extra` entries at the top level.
+/// writes, the anti-alias filter and the output samples it trims at the end
+/// (`trimmed_end_samples`, `trimmed_end_s`), then the `extra` entries at the
+/// top level.
 /// Written last, so a run folder with a manifest is finished.
 pub fn write_manifest(
     dir: &Path,
@@ -90,6 +105,8 @@ pub fn write_manifest(
     scols: &[Column],
     extra: &[(&str, serde_json::Value)],
 ) -> Result<()> {
+    // The last samples whose filter window would reach past the run's end.
+    let trimmed = sim::output::trimmed_end_samples(steps, sc.decimation());
     let status = if stop.is_some() {
         "partial"
     } else {
@@ -105,6 +122,8 @@ pub fn write_manifest(
         "truth_columns": if sc.output.truth { columns_json(tcols) } else { serde_json::Value::Null },
         "sensor_columns": if sc.output.sensors { columns_json(scols) } else { serde_json::Value::Null },
         "anti_alias_filter": "zero-delay Blackman-windowed-sinc FIR, cut-off at half the output rate, transition +-0.1 output rate, >= 74 dB stop band (sim::output)",
+        "trimmed_end_samples": trimmed,
+        "trimmed_end_s": trimmed as f64 / sc.output_rate_hz,
     });
     for (k, v) in extra {
         manifest[*k] = v.clone();
@@ -338,7 +357,8 @@ fn read_csv(
     time_first: bool,
     allow_empty: bool,
 ) -> Result<(Vec<String>, Vec<Vec<f64>>), RunFolderError> {
-    let text = std::fs::read_to_string(path).map_err(|e| RunFolderError::Io {
+    use track_data::input_file::{MAX_CSV_BYTES, read_text_capped};
+    let text = read_text_capped(path, MAX_CSV_BYTES).map_err(|e| RunFolderError::Io {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
@@ -436,7 +456,8 @@ pub struct Manifest {
 /// Reads `manifest.json` of a run folder; its `scenario` must parse and pass
 /// [`Scenario::validate`].
 pub fn read_manifest(path: &Path) -> Result<Manifest, RunFolderError> {
-    let text = std::fs::read_to_string(path).map_err(|e| RunFolderError::Io {
+    use track_data::input_file::{MAX_TOML_BYTES, read_text_capped};
+    let text = read_text_capped(path, MAX_TOML_BYTES).map_err(|e| RunFolderError::Io {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;

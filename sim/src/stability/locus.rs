@@ -18,7 +18,12 @@ pub struct LocusPoint {
 /// Header of `root_locus.csv`.
 pub const ROOT_LOCUS_HEADER: &str = "speed_mps,mode,re_per_s,im_rad_per_s,f_hz,zeta,dominant_dof";
 
-/// Speeds `from, from + step, …` up to and including `to` (m/s).
+/// Most speeds of a grid (each an eigenvalue problem of the running vehicle,
+/// milliseconds each: seconds for the whole grid).
+pub const MAX_GRID_POINTS: usize = 10_000;
+
+/// Speeds `from, from + step, …` up to and including `to` (m/s); at most
+/// [`MAX_GRID_POINTS`].
 pub fn speed_grid(from_mps: f64, to_mps: f64, step_mps: f64) -> SimResult<Vec<f64>> {
     check_range(from_mps, to_mps, step_mps)?;
     let n = ((to_mps - from_mps) / step_mps + 1e-9).floor() as usize;
@@ -38,6 +43,19 @@ fn check_range(from_mps: f64, to_mps: f64, step_mps: f64) -> SimResult<()> {
                 format!("{v} m/s: expected a finite speed > 0"),
             ));
         }
+    }
+    let points = (to_mps - from_mps) / step_mps + 1.0;
+    if points > MAX_GRID_POINTS as f64 {
+        return Err(SimError::invalid(
+            "stability",
+            "speed step",
+            format!(
+                "{} m/s over {:.6e}-{:.6e} m/s gives {points:.3e} speeds, more than {MAX_GRID_POINTS} eigenvalue problems",
+                crate::limits::show(step_mps),
+                from_mps,
+                to_mps
+            ),
+        ));
     }
     if to_mps <= from_mps {
         return Err(SimError::invalid(

@@ -103,7 +103,11 @@ impl TrackParameters {
                 Self::from_toml_str(BALLASTED_ZHAI, "built-in track \"ballasted-zhai\"")
             }
             path => {
-                let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
+                let text = track_data::input_file::read_text_capped(
+                    std::path::Path::new(path),
+                    track_data::input_file::MAX_TOML_BYTES,
+                )
+                .map_err(|e| SimError::Io {
                     path: path.to_string(),
                     message: format!(
                         "{e} (track.parameters: expected slab-crts2, ballasted-zhai or a TOML file)"

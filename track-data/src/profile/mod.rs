@@ -314,10 +314,11 @@ impl Profile {
     /// Reads a profile from a CSV file (format in [`csv`]).
     pub fn from_csv_path(path: impl AsRef<Path>, kind: ProfileKind) -> Result<Profile> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::input_file::read_text_capped(path, crate::input_file::MAX_CSV_BYTES)
+            .map_err(|source| Error::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
         let points = csv::parse_profile_points(&text, path)?;
         Profile::from_points(path.display().to_string(), kind, &points)
     }

@@ -46,6 +46,7 @@
 //! `vertical10`) are merged into their sum (`P_ws<k>_N`); any other
 //! unidentifiable set is refused with the names of the inputs involved.
 
+mod memory;
 mod sensor_naming;
 mod settings;
 mod sigma_sums;
@@ -53,6 +54,7 @@ mod twin_model;
 
 pub use crate::force_prior::ArPriorReport;
 use crate::force_prior::with_ar_prior;
+pub use memory::*;
 pub use sensor_naming::*;
 pub use settings::*;
 pub(crate) use sigma_sums::*;
@@ -299,6 +301,7 @@ pub fn identify_once(
         .dummy_std
         .filter(|_| settings.method.supports_dummies());
     if let Some(sd) = dummy_std {
+        check_dummy_std(sd)?;
         let dd =
             inverse::DummyDisplacements::by_suffix(&disc.state_names, &[("_m", sd), ("_rad", sd)])?;
         base = base.with_dummy_displacements(dd)?;
@@ -322,6 +325,17 @@ pub fn identify_once(
                 .ok_or_else(|| anyhow!("method fixed-lag needs --latency-s"))?;
             if !(l.is_finite() && l >= 0.0) {
                 bail!("--latency-s {l}: expected a finite latency >= 0 s");
+            }
+            // A lag beyond the record has no data to look ahead to; its window
+            // matrices would only fill memory.
+            let record_s = (n_steps.saturating_sub(1)) as f64 * dt;
+            if l > record_s {
+                bail!(
+                    "--latency-s {}: longer than the record ({} s, {n_steps} samples of {})",
+                    sim::limits::show(l),
+                    sim::limits::show(record_s),
+                    sensors.source
+                );
             }
             Method::FixedLag {
                 lag: (l / dt).round() as usize,

@@ -144,6 +144,24 @@ pub struct IdentifySettings {
     pub force_prior: ForcePrior,
 }
 
+/// The range of σ of the dummy displacement measurements, m and rad: from
+/// 1 µm (below it the pseudo-measurements outweigh the accelerometers by more
+/// than 10¹⁰ and the solution is the dummies' alone) to 10 m (beyond any
+/// displacement of a body on its track: the dummies are then absent in effect).
+pub const DUMMY_STD_RANGE: (f64, f64) = (1e-6, 10.0);
+
+/// `Err` unless `sd` lies in [`DUMMY_STD_RANGE`].
+pub fn check_dummy_std(sd: f64) -> anyhow::Result<()> {
+    let (lo, hi) = DUMMY_STD_RANGE;
+    if !(sd.is_finite() && (lo..=hi).contains(&sd)) {
+        anyhow::bail!(
+            "--dummy-std {}: expected σ in [{lo:e}, {hi}] (m for displacements, rad for angles) or `none`",
+            sim::limits::show(sd)
+        );
+    }
+    Ok(())
+}
+
 /// Default σ of the dummy displacement measurements, m and rad: 10 mm is
 /// about the flange clearance of a wheelset on its track and the largest
 /// lateral track irregularity of the default spectrum; 10 mrad bounds every

@@ -15,6 +15,9 @@ struct Checker<'a> {
     source: &'a str,
 }
 
+/// Largest vehicle file, bytes (64 MiB; a built-in parameter set is a few kB).
+pub const MAX_VEHICLE_FILE_BYTES: u64 = 64 << 20;
+
 impl Checker<'_> {
     fn err(&self, field: impl Into<String>, message: impl Into<String>) -> VehicleError {
         VehicleError::Invalid {
@@ -65,11 +68,32 @@ impl Vehicle {
         raw.validated(source_name)
     }
 
-    /// Reads, parses and validates a vehicle file.
+    /// Reads, parses and validates a vehicle file of at most
+    /// [`MAX_VEHICLE_FILE_BYTES`] (so `/dev/zero` is an error, not an endless read).
     pub fn from_file(path: &std::path::Path) -> Result<Vehicle> {
-        let text = std::fs::read_to_string(path).map_err(|e| VehicleError::Io {
+        use std::io::Read;
+        let io = |e: std::io::Error| VehicleError::Io {
             path: path.display().to_string(),
             message: e.to_string(),
+        };
+        let mut bytes = Vec::new();
+        std::fs::File::open(path)
+            .map_err(io)?
+            .take(MAX_VEHICLE_FILE_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(io)?;
+        if bytes.len() as u64 > MAX_VEHICLE_FILE_BYTES {
+            return Err(VehicleError::Io {
+                path: path.display().to_string(),
+                message: format!(
+                    "larger than {} MiB, the limit for a vehicle file",
+                    MAX_VEHICLE_FILE_BYTES >> 20
+                ),
+            });
+        }
+        let text = String::from_utf8(bytes).map_err(|e| VehicleError::Io {
+            path: path.display().to_string(),
+            message: format!("not UTF-8 text ({e})"),
         })?;
         Vehicle::from_toml_str(&text, &path.display().to_string())
     }

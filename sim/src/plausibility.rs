@@ -1,0 +1,137 @@
+//! The physical envelope of a run's wheel/rail forces: a truth that leaves it
+//! is not a result, and the run stops `partial` with the reason
+//! ([`crate::run::StopReason::Implausible`]) instead of being called complete.
+//!
+//! Per wheel, from the unfiltered forces of every time step (Q vertical, Y
+//! lateral, Q₀ the static wheel load):
+//!
+//! * **negative Q beyond contact loss**: Q < −[`NEGATIVE_Q_FRACTION`]·Q₀. The
+//!   rail can only push; at contact loss Q falls to 0, and the Hunt–Crossley
+//!   damping of a separating contact may pull by a rounding amount, not by 5 %
+//!   of the static load.
+//! * **derailment quotient**: |Y|/Q > [`MAX_DERAILMENT_QUOTIENT`] at every step
+//!   over a distance of [`EVALUATION_LENGTH_M`] (or Q ≤ 0 there): 1.2 is the
+//!   largest published limit (GB 5599-85 permissible derailment coefficient;
+//!   EN 14363 has 0.8), 2 m the sliding window of EN 14363's Y/Q assessment
+//!   (docs/rail.md §5, safety limits).
+//! * **wheel unloading**: ΔQ/Q₀ = (Q₀ − Q)/Q₀ > [`MAX_UNLOADING_RATIO`] at every
+//!   step over [`EVALUATION_LENGTH_M`]: 0.8 is the dynamic wheel-load
+//!   reduction limit of the Chinese high-speed acceptance (TB 10761-2013,
+//!   docs/rail.md §5).
+//! * **repeated lift-off**: a wheel without contact for more than
+//!   [`LIFT_OFF_TOTAL_FACTOR`] × `limits.lift_off_duration_s` in total over the
+//!   run (each episode alone may stay below the single lift-off stop of
+//!   [`crate::run`]).
+//!
+//! The checks read the step record and their counters only: no allocation
+//! after [`Envelope::new`]. They apply to the runs of [`crate::run::run_scenario`]
+//! and its streaming variant (a scenario's truth), not to
+//! [`crate::run::Simulation::step`] itself, which the ramp-down critical speed
+//! drives through hunting on purpose.
+
+use crate::run::StopReason;
+use crate::wheel_rail::WheelsetContact;
+
+/// Negative Q beyond contact loss, fraction of Q₀.
+pub const NEGATIVE_Q_FRACTION: f64 = 0.05;
+/// Largest sustained |Y|/Q.
+pub const MAX_DERAILMENT_QUOTIENT: f64 = 1.2;
+/// Largest sustained ΔQ/Q₀.
+pub const MAX_UNLOADING_RATIO: f64 = 0.8;
+/// Distance over which a quotient must stay beyond its limit, m.
+pub const EVALUATION_LENGTH_M: f64 = 2.0;
+/// Total time without contact, in multiples of the single lift-off limit.
+pub const LIFT_OFF_TOTAL_FACTOR: f64 = 2.0;
+
+/// The counters of the envelope, one per wheel (wheelset-major, L then R).
+#[derive(Debug, Clone)]
+pub struct Envelope {
+    q0: Vec<f64>,
+    beyond_yq_s: Vec<f64>,
+    beyond_dq_s: Vec<f64>,
+    airborne_s: Vec<f64>,
+    sustain_s: f64,
+    airborne_limit_s: f64,
+}
+
+impl Envelope {
+    /// The envelope of wheels with static loads `q0` (N) at `speed_mps`, with
+    /// the single lift-off limit `lift_off_s`.
+    pub fn new(q0: &[f64], speed_mps: f64, lift_off_s: f64) -> Envelope {
+        let n = q0.len();
+        Envelope {
+            q0: q0.to_vec(),
+            beyond_yq_s: vec![0.0; n],
+            beyond_dq_s: vec![0.0; n],
+            airborne_s: vec![0.0; n],
+            sustain_s: EVALUATION_LENGTH_M / speed_mps,
+            airborne_limit_s: LIFT_OFF_TOTAL_FACTOR * lift_off_s,
+        }
+    }
+
+    /// Checks one step of duration `dt` at time `t` of wheelset `k`.
+    pub fn check(
+        &mut self,
+        t: f64,
+        dt: f64,
+        k: usize,
+        c: &WheelsetContact,
+    ) -> Result<(), StopReason> {
+        for (s, w) in c.wheels.iter().enumerate() {
+            let j = 2 * k + s;
+            let Some(&q0) = self.q0.get(j) else {
+                continue;
+            };
+            // The wheel's name is made only for the error (no allocation per step).
+            let implausible = |what: String| StopReason::Implausible {
+                t,
+                wheel: crate::run::wheel_stem(k, s),
+                what,
+            };
+            if w.q < -NEGATIVE_Q_FRACTION * q0 {
+                return Err(implausible(format!(
+                    "Q = {:.1} kN, a pull of the rail on the wheel beyond contact loss (static load {:.1} kN)",
+                    w.q / 1e3,
+                    q0 / 1e3
+                )));
+            }
+            if w.q <= 0.0 || w.y.abs() > MAX_DERAILMENT_QUOTIENT * w.q {
+                self.beyond_yq_s[j] += dt;
+                if self.beyond_yq_s[j] > self.sustain_s {
+                    return Err(implausible(format!(
+                        "Y/Q above {MAX_DERAILMENT_QUOTIENT} over {EVALUATION_LENGTH_M} m ({:.1} ms), now Y {:.1} kN, Q {:.1} kN",
+                        self.beyond_yq_s[j] * 1e3,
+                        w.y / 1e3,
+                        w.q / 1e3
+                    )));
+                }
+            } else {
+                self.beyond_yq_s[j] = 0.0;
+            }
+            if (q0 - w.q) > MAX_UNLOADING_RATIO * q0 {
+                self.beyond_dq_s[j] += dt;
+                if self.beyond_dq_s[j] > self.sustain_s {
+                    return Err(implausible(format!(
+                        "ΔQ/Q0 above {MAX_UNLOADING_RATIO} over {EVALUATION_LENGTH_M} m ({:.1} ms), now Q {:.1} kN of {:.1} kN static",
+                        self.beyond_dq_s[j] * 1e3,
+                        w.q / 1e3,
+                        q0 / 1e3
+                    )));
+                }
+            } else {
+                self.beyond_dq_s[j] = 0.0;
+            }
+            if w.n_contacts == 0 {
+                self.airborne_s[j] += dt;
+                if self.airborne_s[j] > self.airborne_limit_s {
+                    return Err(implausible(format!(
+                        "repeated lift-off: {:.1} ms without contact in total (limit {:.1} ms)",
+                        self.airborne_s[j] * 1e3,
+                        self.airborne_limit_s * 1e3
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+}

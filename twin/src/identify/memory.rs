@@ -1,0 +1,124 @@
+//! The memory an identification needs, estimated before any of it is
+//! allocated, from the twin's sizes (n states, m forces, p measured channels)
+//! and the record's N samples. Counted in f64 values (8 bytes):
+//!
+//! * the record and the results: y (p × N), the identified forces, their σ and
+//!   the reconstruction (m, m, p × N), the states (n × N), each about twice
+//!   (problem and its λ-search window, solution and its assembly): 2·(2p + 2m + n)·N;
+//! * `dp`, `dp-steady`, `gdf`: the backward sweep's gains and weight inverses
+//!   (m·n + m² per sample, `inverse::tikhonov::riccati`);
+//! * `akf`: the augmented filter's predicted covariances ((n + m)² per sample,
+//!   `inverse::kalman`);
+//! * `fixed-lag`: the window matrices of every lag step (n² + m·n + 2m² per
+//!   step, `inverse::fixed_lag`) on top of the dp-like record arrays.
+//!
+//! The AR force prior augments the state by its order × m.
+
+use anyhow::Result;
+use vehicle_models::Vehicle;
+
+use super::{ForcePrior, IdentifySettings, MethodName, build_twin, resolve_sensor_axes};
+
+/// The estimate and the sizes it came from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MemoryEstimate {
+    /// Estimated peak of the identification's arrays, bytes.
+    pub bytes: f64,
+    /// States, forces, measured channels of the twin.
+    pub sizes: (usize, usize, usize),
+    /// Samples of the record and lag steps (fixed-lag).
+    pub samples: usize,
+    /// Lag steps (fixed-lag; 0 otherwise).
+    pub lag_steps: usize,
+}
+
+impl std::fmt::Display for MemoryEstimate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (n, m, p) = self.sizes;
+        write!(
+            f,
+            "{:.2} GB for {} samples of a twin with {n} states, {m} forces, {p} channels",
+            self.bytes / 1e9,
+            self.samples
+        )?;
+        if self.lag_steps > 0 {
+            write!(f, " and {} lag steps", self.lag_steps)?;
+        }
+        Ok(())
+    }
+}
+
+/// The f64 values of the arrays for the sizes (see the module doc).
+pub fn estimated_values(
+    method: MethodName,
+    (n, m, p): (usize, usize, usize),
+    samples: usize,
+    lag_steps: usize,
+) -> f64 {
+    let (n, m, p, nn, lag) = (
+        n as f64,
+        m as f64,
+        p as f64,
+        samples as f64,
+        lag_steps as f64,
+    );
+    let record = 2.0 * (2.0 * p + 2.0 * m + n) * nn;
+    let per_sample = match method {
+        MethodName::Dp | MethodName::DpSteady | MethodName::Gdf => m * n + m * m,
+        MethodName::Akf => (n + m) * (n + m),
+        MethodName::FixedLag => 0.0,
+    };
+    let window = if method == MethodName::FixedLag {
+        lag * (n * n + m * n + 2.0 * m * m)
+    } else {
+        0.0
+    };
+    record + per_sample * nn + window
+}
+
+/// The memory [`super::identify`] needs for `samples` samples at `dt_s` with
+/// `settings` on `vehicle` (builds the twin, which is cheap, to know its sizes).
+pub fn estimate_memory(
+    vehicle: &Vehicle,
+    settings: &IdentifySettings,
+    samples: usize,
+    dt_s: f64,
+) -> Result<MemoryEstimate> {
+    let wanted = resolve_sensor_axes(&settings.sensors, vehicle)?;
+    let (twin, channels) = build_twin(vehicle, settings.dofs, &wanted)?;
+    let mut n = twin.model.n_states();
+    let m = twin.model.n_inputs();
+    let p = channels.len();
+    if let ForcePrior::Autoregressive { order, .. } = &settings.force_prior {
+        n += order * m;
+    }
+    let lag_steps = match (settings.method, settings.latency_s) {
+        (MethodName::FixedLag, Some(l)) if l.is_finite() && l >= 0.0 => {
+            (l / dt_s).round().min(samples as f64) as usize
+        }
+        _ => 0,
+    };
+    let values = estimated_values(settings.method, (n, m, p), samples, lag_steps);
+    Ok(MemoryEstimate {
+        bytes: 8.0 * values,
+        sizes: (n, m, p),
+        samples,
+        lag_steps,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_estimate_grows_with_samples_and_lag_as_the_arrays_do() {
+        let s = (54, 8, 30);
+        let a = estimated_values(MethodName::Dp, s, 1000, 0);
+        assert_eq!(estimated_values(MethodName::Dp, s, 2000, 0), 2.0 * a);
+        let f0 = estimated_values(MethodName::FixedLag, s, 1000, 0);
+        let f1 = estimated_values(MethodName::FixedLag, s, 1000, 100);
+        assert_eq!(f1 - f0, 100.0 * (54.0 * 54.0 + 8.0 * 54.0 + 2.0 * 64.0));
+        assert!(estimated_values(MethodName::Akf, s, 1000, 0) > a);
+    }
+}
