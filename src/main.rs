@@ -15,7 +15,7 @@ fn main() -> ExitCode {
         Ok(Ok(())) => ExitCode::SUCCESS,
         Ok(Err(e)) if process::is_closed_stdout_error(&e) => ExitCode::SUCCESS,
         Ok(Err(e)) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", process::error_line(&e));
             ExitCode::from(process::ERROR_EXIT)
         }
         Err(_) if process::stdout_was_closed() => ExitCode::SUCCESS,

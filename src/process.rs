@@ -118,6 +118,24 @@ pub fn install_signal_cleanup() {
     }
 }
 
+/// The error and its causes on one line, `a: b: c`, each cause shown once: a
+/// cause whose text its parent's message already contains (an OS error a
+/// library repeats in its own message) is left out.
+pub fn error_line(e: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if line.contains(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
+}
+
 /// Whether an error came from writing to a standard output its reader closed
 /// (an `io::Error` of kind `BrokenPipe` anywhere in the chain).
 pub fn is_closed_stdout_error(e: &anyhow::Error) -> bool {
@@ -153,6 +171,28 @@ mod tests {
         assert_eq!(payload_message(boxed.as_ref()), "formatted 42");
         let lit: Box<dyn Any + Send> = Box::new("literal");
         assert_eq!(payload_message(lit.as_ref()), "literal");
+    }
+
+    #[test]
+    fn a_cause_already_in_its_parent_is_printed_once() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "No such file");
+        #[derive(Debug)]
+        struct Wrapped(std::io::Error);
+        impl std::fmt::Display for Wrapped {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                write!(f, "cannot read x.csv: {}", self.0)
+            }
+        }
+        impl std::error::Error for Wrapped {
+            fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+                Some(&self.0)
+            }
+        }
+        let e = anyhow::Error::new(Wrapped(io)).context("loading the wheel profile");
+        assert_eq!(
+            error_line(&e),
+            "loading the wheel profile: cannot read x.csv: No such file"
+        );
     }
 
     #[test]

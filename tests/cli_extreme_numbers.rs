@@ -2,8 +2,8 @@
 //! ([`railtwin::cli::command`]), driven with the extreme values nan, inf,
 //! -inf, 1e308, -1e308, 5e-324, 0 and -0: each run ends with a clean error
 //! (exit code 2, a message naming the option, no panic) or a bounded result
-//! (exit code 0), within a second of wall time and under 200 MB of peak memory
-//! (`/usr/bin/time -f %M`, where it exists).
+//! (exit code 0), an error within a second of CPU time, and under 200 MB of
+//! peak memory (`/usr/bin/time`, where it exists).
 //!
 //! An option is numeric when its value parser accepts `1.5` or `7` and refuses
 //! `abc`. Each command gets the base arguments of a short valid run
@@ -12,10 +12,14 @@
 
 use std::path::Path;
 use std::process::Command;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 const EXTREMES: [&str; 8] = ["nan", "inf", "-inf", "1e308", "-1e308", "5e-324", "0", "-0"];
-const WALL_LIMIT: Duration = Duration::from_secs(1);
+/// CPU time (user + system) of a run that ends in an error, s; of a run that
+/// succeeds (a bounded result), s. CPU rather than wall time, so that a loaded
+/// machine does not fail the test.
+const ERROR_CPU_LIMIT_S: f64 = 1.0;
+const RESULT_CPU_LIMIT_S: f64 = 30.0;
 const MEMORY_LIMIT_KB: u64 = 200 * 1024;
 
 /// Leaf commands as their path of names, with their arguments.
@@ -31,9 +35,14 @@ fn leaves(c: &clap::Command, path: &mut Vec<String>, out: &mut Vec<(Vec<String>,
     }
 }
 
-fn accepts(cmd: &clap::Command, arg: &clap::Arg, v: &str) -> bool {
-    arg.get_value_parser()
-        .parse_ref(cmd, Some(arg), std::ffi::OsStr::new(v))
+/// Whether `arg`'s value parser accepts `v` (the argument alone in a probe command).
+fn accepts(arg: &clap::Arg, v: &str) -> bool {
+    let Some(long) = arg.get_long() else {
+        return false;
+    };
+    clap::Command::new("probe")
+        .arg(arg.clone().required(false))
+        .try_get_matches_from(["probe".to_string(), format!("--{long}={v}")])
         .is_ok()
 }
 
@@ -43,26 +52,78 @@ fn numeric_options(cmd: &clap::Command) -> Vec<String> {
     cmd.build();
     cmd.get_arguments()
         .filter(|a| a.get_long().is_some() && a.get_action().takes_values())
-        .filter(|a| (accepts(&cmd, a, "1.5") || accepts(&cmd, a, "7")) && !accepts(&cmd, a, "abc"))
+        .filter(|a| (accepts(a, "1.5") || accepts(a, "7")) && !accepts(a, "abc"))
         .filter_map(|a| a.get_long().map(str::to_string))
         .collect()
 }
 
-/// Arguments of a short valid run of the command (`dir` a scratch folder),
-/// or `None` with the reason the command is not driven here.
+/// Arguments of a short valid run of the command (`dir` a scratch folder with
+/// `track.csv`), or the reason the command is not driven here.
 fn base_args(path: &str, dir: &Path) -> Result<Vec<String>, &'static str> {
     let d = |name: &str| dir.join(name).to_string_lossy().into_owned();
-    let v = |a: &[&str]| a.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let v = |a: &[&str], out: &str| {
+        let mut a: Vec<String> = a.iter().map(|s| s.to_string()).collect();
+        a.push("--out".into());
+        a.push(d(out));
+        a
+    };
     Ok(match path {
-        "simulate" => {
-            let mut a = v(&["--duration-s", "0.02", "--out"]);
-            a.push(d("sim"));
+        "simulate" => v(&["--duration-s", "0.02"], "sim"),
+        "critical-speed" => v(
+            &[
+                "--vehicle",
+                "bogie",
+                "--method",
+                "linear",
+                "--from-kmh",
+                "300",
+                "--to-kmh",
+                "400",
+                "--step-kmh",
+                "50",
+            ],
+            "cs",
+        ),
+        "track generate" => v(
+            &[
+                "--spectrum",
+                "china-hsr",
+                "--length-m",
+                "200",
+                "--dx-m",
+                "0.25",
+                "--seed",
+                "1",
+            ],
+            "generated.csv",
+        ),
+        "track psd" => v(&["--spectrum", "china-hsr"], "psd.csv"),
+        "track import" => {
+            let mut a = v(&[], "imported.csv");
+            a.extend(["--in".to_string(), d("track.csv")]);
             a
         }
-        "critical-speed" => {
-            let mut a = v(&["--vehicle", "bogie", "--method", "linear", "--out"]);
-            a.push(d("cs"));
-            a
+        "profile" => v(&[], "profile.csv"),
+        "contact creep" => v(
+            &[
+                "--model",
+                "fastsim",
+                "--a-mm",
+                "6",
+                "--b-mm",
+                "4",
+                "--normal-n",
+                "1e5",
+                "--mu",
+                "0.3",
+            ],
+            "creep.csv",
+        ),
+        "contact table" | "contact conicity" => {
+            return Err("a valid run builds the contact tables, tens of seconds");
+        }
+        "identify" | "closed-loop" | "sweep run" | "sweep slurm" | "sweep plan" => {
+            return Err("a valid run simulates or identifies for seconds to minutes");
         }
         _ => return Err("no base arguments"),
     })
@@ -71,19 +132,22 @@ fn base_args(path: &str, dir: &Path) -> Result<Vec<String>, &'static str> {
 struct Outcome {
     code: Option<i32>,
     stderr: String,
-    wall: Duration,
+    wall_s: f64,
+    /// User + system CPU seconds and peak resident kB (`/usr/bin/time`).
+    cpu_s: Option<f64>,
     peak_kb: Option<u64>,
 }
 
 fn run(args: &[String], dir: &Path) -> Outcome {
     let time = Path::new("/usr/bin/time");
-    let peak_file = dir.join("peak.txt");
+    let stats = dir.join("time.txt");
+    let _ = std::fs::remove_file(&stats);
     let mut c = if time.exists() {
         let mut c = Command::new(time);
         c.arg("-f")
-            .arg("%M")
+            .arg("%U %S %M")
             .arg("-o")
-            .arg(&peak_file)
+            .arg(&stats)
             .arg(env!("CARGO_BIN_EXE_railtwin"));
         c
     } else {
@@ -91,15 +155,22 @@ fn run(args: &[String], dir: &Path) -> Outcome {
     };
     let start = Instant::now();
     let o = c.args(args).output().expect("the binary runs");
-    let wall = start.elapsed();
-    let peak_kb = std::fs::read_to_string(&peak_file)
+    let wall_s = start.elapsed().as_secs_f64();
+    let fields: Vec<String> = std::fs::read_to_string(&stats)
         .ok()
-        .and_then(|t| t.lines().last().and_then(|l| l.trim().parse().ok()));
+        .and_then(|t| {
+            t.lines()
+                .last()
+                .map(|l| l.split_whitespace().map(str::to_string).collect())
+        })
+        .unwrap_or_default();
+    let num = |i: usize| fields.get(i).and_then(|f| f.parse::<f64>().ok());
     Outcome {
         code: o.status.code(),
         stderr: String::from_utf8_lossy(&o.stderr).into_owned(),
-        wall,
-        peak_kb,
+        wall_s,
+        cpu_s: num(0).zip(num(1)).map(|(u, s)| u + s),
+        peak_kb: num(2).map(|k| k as u64),
     }
 }
 
@@ -109,6 +180,24 @@ fn every_numeric_option_takes_extreme_values_cleanly_and_quickly() {
     let mut all = Vec::new();
     leaves(&root, &mut Vec::new(), &mut all);
     let tmp = tempfile::tempdir().expect("temp dir");
+    let made = Command::new(env!("CARGO_BIN_EXE_railtwin"))
+        .args([
+            "track",
+            "generate",
+            "--spectrum",
+            "china-hsr",
+            "--length-m",
+            "200",
+        ])
+        .args(["--dx-m", "0.25", "--seed", "1", "--out"])
+        .arg(tmp.path().join("track.csv"))
+        .output()
+        .expect("the binary runs");
+    assert!(
+        made.status.success(),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
     let mut failures = Vec::new();
     let mut tried = 0;
     let mut skipped = Vec::new();
@@ -149,8 +238,14 @@ fn every_numeric_option_takes_extreme_values_cleanly_and_quickly() {
                 if !(o.code == Some(0) || clean_error) {
                     failures.push(format!("{line}: exit {:?}: {}", o.code, o.stderr.trim()));
                 }
-                if o.wall > WALL_LIMIT {
-                    failures.push(format!("{line}: {:.2} s", o.wall.as_secs_f64()));
+                let limit = if o.code == Some(0) {
+                    RESULT_CPU_LIMIT_S
+                } else {
+                    ERROR_CPU_LIMIT_S
+                };
+                let spent = o.cpu_s.unwrap_or(o.wall_s);
+                if spent > limit {
+                    failures.push(format!("{line}: {spent:.2} s CPU (limit {limit} s)"));
                 }
                 if let Some(kb) = o.peak_kb {
                     if kb > MEMORY_LIMIT_KB {

@@ -403,7 +403,14 @@ fn conicity(a: ConicityArgs) -> Result<()> {
         }
     };
     let mut lines = vec!["amplitude_mm,tan_gamma_e".to_string()];
+    let y_reach_mm = 1e3 * y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     for &amp in &amplitudes {
+        if amp > y_reach_mm {
+            bail!(
+                "--amplitudes-mm item {} mm: beyond the Δr table of {source}, which reaches ±{y_reach_mm:.2} mm",
+                sim::limits::show(amp)
+            );
+        }
         let t = equivalent_conicity(&y, &dr, amp * 1e-3)
             .with_context(|| format!("equivalent conicity of {source} at amplitude {amp} mm"))?;
         lines.push(format!("{amp},{t:e}"));

@@ -41,11 +41,15 @@ pub fn load_profile(spec: &str, kind: ProfileKind) -> Result<Profile> {
     Ok(spec.load(kind)?)
 }
 
+/// Smallest sampling step, mm (1 µm: 150 000 points over a 150 mm wide
+/// profile; a finer step only multiplies the output).
+const MIN_STEP_MM: f64 = 1e-3;
+
 pub fn run(a: ProfileArgs) -> Result<()> {
-    if !(a.step_mm.is_finite() && a.step_mm > 0.0) {
+    if !(a.step_mm.is_finite() && a.step_mm >= MIN_STEP_MM) {
         bail!(
-            "invalid --step-mm: got {}, expected a positive number of mm",
-            a.step_mm
+            "invalid --step-mm: got {}, expected a step of at least {MIN_STEP_MM} mm",
+            sim::limits::show(a.step_mm)
         );
     }
     let inclination: Inclination = a.inclination.parse()?;

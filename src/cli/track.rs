@@ -11,6 +11,8 @@ use track_data::wavenumber::AngularWavenumber;
 
 use twin::output::write_atomically;
 
+/// Most wavenumbers of `track psd` (a log-spaced PSD table; 200 by default).
+const MAX_PSD_POINTS: usize = 1_000_000;
 #[derive(Debug, Subcommand)]
 pub enum TrackCommand {
     /// Synthesize a random irregular track from a standard spectrum.
@@ -157,8 +159,11 @@ fn psd(a: PsdArgs) -> Result<()> {
         None => Component::ALL.to_vec(),
     };
     let band = band_for(&spectrum, a.lambda_min_m, a.lambda_max_m)?;
-    if a.points < 2 {
-        anyhow::bail!("invalid --points: got {}, expected at least 2", a.points);
+    if !(2..=MAX_PSD_POINTS).contains(&a.points) {
+        anyhow::bail!(
+            "invalid --points: got {}, expected 2 to {MAX_PSD_POINTS}",
+            a.points
+        );
     }
     let k_min = AngularWavenumber::from_wavelength_m(band.lambda_max_m).rad_per_m();
     let k_max = AngularWavenumber::from_wavelength_m(band.lambda_min_m).rad_per_m();
