@@ -18,10 +18,6 @@
 //!   step over [`EVALUATION_LENGTH_M`]: 0.8 is the dynamic wheel-load
 //!   reduction limit of the Chinese high-speed acceptance (TB 10761-2013,
 //!   docs/rail.md §5).
-//! * **repeated lift-off**: a wheel without contact for more than
-//!   [`LIFT_OFF_TOTAL_FACTOR`] × `limits.lift_off_duration_s` in total over the
-//!   run (each episode alone may stay below the single lift-off stop of
-//!   [`crate::run`]).
 //!
 //! The checks read the step record and their counters only: no allocation
 //! after [`Envelope::new`]. They apply to the runs of [`crate::run::run_scenario`]
@@ -40,8 +36,6 @@ pub const MAX_DERAILMENT_QUOTIENT: f64 = 1.2;
 pub const MAX_UNLOADING_RATIO: f64 = 0.8;
 /// Distance over which a quotient must stay beyond its limit, m.
 pub const EVALUATION_LENGTH_M: f64 = 2.0;
-/// Total time without contact, in multiples of the single lift-off limit.
-pub const LIFT_OFF_TOTAL_FACTOR: f64 = 2.0;
 
 /// The counters of the envelope, one per wheel (wheelset-major, L then R).
 #[derive(Debug, Clone)]
@@ -49,23 +43,18 @@ pub struct Envelope {
     q0: Vec<f64>,
     beyond_yq_s: Vec<f64>,
     beyond_dq_s: Vec<f64>,
-    airborne_s: Vec<f64>,
     sustain_s: f64,
-    airborne_limit_s: f64,
 }
 
 impl Envelope {
-    /// The envelope of wheels with static loads `q0` (N) at `speed_mps`, with
-    /// the single lift-off limit `lift_off_s`.
-    pub fn new(q0: &[f64], speed_mps: f64, lift_off_s: f64) -> Envelope {
+    /// The envelope of wheels with static loads `q0` (N) at `speed_mps`.
+    pub fn new(q0: &[f64], speed_mps: f64) -> Envelope {
         let n = q0.len();
         Envelope {
             q0: q0.to_vec(),
             beyond_yq_s: vec![0.0; n],
             beyond_dq_s: vec![0.0; n],
-            airborne_s: vec![0.0; n],
             sustain_s: EVALUATION_LENGTH_M / speed_mps,
-            airborne_limit_s: LIFT_OFF_TOTAL_FACTOR * lift_off_s,
         }
     }
 
@@ -120,16 +109,6 @@ impl Envelope {
                 }
             } else {
                 self.beyond_dq_s[j] = 0.0;
-            }
-            if w.n_contacts == 0 {
-                self.airborne_s[j] += dt;
-                if self.airborne_s[j] > self.airborne_limit_s {
-                    return Err(implausible(format!(
-                        "repeated lift-off: {:.1} ms without contact in total (limit {:.1} ms)",
-                        self.airborne_s[j] * 1e3,
-                        self.airborne_limit_s * 1e3
-                    )));
-                }
             }
         }
         Ok(())

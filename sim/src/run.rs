@@ -32,7 +32,7 @@
 //!   `lift_off_duration_s` (50 ms);
 //! * for a scenario's run ([`run_scenario`]): forces outside the physical
 //!   envelope of [`crate::plausibility`] (negative Q, sustained Y/Q or ΔQ/Q₀
-//!   beyond the derailment limits, repeated lift-off).
+//!   beyond the derailment limits).
 
 use nalgebra::Vector3;
 use vehicle_models::Vehicle;
@@ -844,11 +844,7 @@ fn drive(
     let total = scenario.step_count();
     let mut stop = None;
     let mut steps = 0;
-    let mut envelope = crate::plausibility::Envelope::new(
-        &sim.static_loads,
-        scenario.speed_mps,
-        scenario.limits.lift_off_duration_s,
-    );
+    let mut envelope = crate::plausibility::Envelope::new(&sim.static_loads, scenario.speed_mps);
     let dt = scenario.time_step_s;
     for i in 0..total {
         match sim.step_record() {

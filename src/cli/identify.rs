@@ -194,7 +194,7 @@ fn parse_dummy_std(s: &str) -> Result<DummyStd> {
         return Ok(DummyStd(None));
     }
     match s.parse::<f64>() {
-        Ok(v) => {
+        Ok(v) if v.is_finite() && v > 0.0 => {
             twin::identify::check_dummy_std(v)?;
             Ok(DummyStd(Some(v)))
         }
