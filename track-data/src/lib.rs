@@ -18,7 +18,10 @@
 //! * [`spline`]: the C² cubic spline behind profiles and track evaluation;
 //! * [`roughness`]: short-wave rail roughness (CNOSSOS-EU 1/3-octave spectra,
 //!   random profiles of one rail, the contact filter);
-//! * [`defects`]: rail welds and wheel out-of-roundness (polygons, flats).
+//! * [`defects`]: rail welds and wheel out-of-roundness (polygons, flats);
+//! * [`line`]: the design layout of a line (straights, clothoid and
+//!   cubic-parabola transitions, circular curves, cant, grade), from TOML or a
+//!   survey CSV.
 //!
 //! ## Units and signs
 //! SI throughout: positions in m, wavenumbers in rad/m ([`AngularWavenumber`])
@@ -33,6 +36,7 @@
 pub mod defects;
 pub mod error;
 pub mod irregularity;
+pub mod line;
 pub mod measured;
 pub mod profile;
 pub mod roughness;
