@@ -25,7 +25,10 @@ use vehicle_models::frames::{Side, derailment_quotient};
 use crate::run::{StepRecord, wheel_stem};
 use crate::sensors::SensorChannels;
 
+mod line_columns;
 pub mod parquet;
+
+pub use line_columns::line_columns;
 
 /// Blackman-windowed sinc low-pass taps (odd length, unit DC gain) for decimation by `d`.
 pub fn anti_alias_taps(d: usize) -> Vec<f64> {
@@ -335,6 +338,9 @@ pub struct Recorder {
     /// Input and last output of the track channels' filter (allocated once).
     track_in: Vec<f64>,
     track_row: Vec<f64>,
+    /// Line channels appended after them ([`line_columns`]).
+    line: Option<Decimator>,
+    line_row: Vec<f64>,
 }
 
 /// Which tables a step completed a row of.
@@ -378,6 +384,8 @@ impl Recorder {
             track: None,
             track_in: Vec::new(),
             track_row: Vec::new(),
+            line: None,
+            line_row: Vec::new(),
         }
     }
 
@@ -433,6 +441,7 @@ impl Recorder {
     /// Filters one step; a completed row is left in `truth_out`/`sensor_out`.
     fn advance(&mut self, r: &StepRecord) -> Produced {
         let track_ready = self.push_track(r);
+        let line_ready = self.push_line(r);
         let base = &mut self.truth_in;
         base.clear();
         for ws in &r.wheelsets {
@@ -477,6 +486,9 @@ impl Recorder {
             }
             if track_ready {
                 row.extend(self.track_row.iter().map(|x| Some(*x)));
+            }
+            if line_ready {
+                row.extend(self.line_row.iter().map(|x| Some(*x)));
             }
             self.truth_count += 1;
             produced.truth = true;

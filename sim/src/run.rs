@@ -5,6 +5,10 @@
 //! frames of all bodies → suspension loads (and the backward-Euler update of the
 //! series-damper states) → wheel/rail loads at every wheelset → rapier step with
 //! gravity → checks. Loads are evaluated once per step from the state at its start.
+//! On a designed line (`[line]`) the bodies move in a track-following frame: each
+//! gets its d'Alembert loads and each wheelset's contact is evaluated in the track
+//! frame under it ([`crate::track::line_following`]); without a line none of that
+//! code runs.
 //! The kinematics at the end of a step are those at the start of the next, so
 //! they are computed once; every per-step buffer (kinematics at both ends of
 //! the step, loads, series-damper states, the step record) lives in the
@@ -45,6 +49,7 @@ use crate::sensors::{SensorChannels, SensorKinematics, SensorMotion, SensorSet, 
 use crate::sim_error::{SimError, SimResult};
 use crate::track::TrackModelKind;
 use crate::track::co_moving::{CoMovingTrack, RailTruth};
+use crate::track::line_following::LineFollowing;
 use crate::track::parameters::TrackParameters;
 use crate::track::roughness::{ShortWave, ShortWaveSetup};
 use crate::wheel_rail::{RigidTrack, TrackModel, WheelRail, WheelsetContact};
@@ -125,6 +130,10 @@ pub struct StepRecord {
     /// State of the flexible track under each wheel (wheelset-major, L then R)
     /// at `t`; empty on a rigid track.
     pub track: Vec<RailTruth>,
+    /// On a designed line, [`crate::output::line_columns`] order: s, κ, h, cant
+    /// deficiency, unbalanced lateral acceleration, then the angle of attack of
+    /// each wheelset; empty on straight track.
+    pub line: Vec<f64>,
 }
 
 /// A running simulation.
@@ -175,6 +184,8 @@ pub struct Simulation {
     flex: Option<CoMovingTrack>,
     /// Roughness, welds and wheel defects (None: none).
     short_wave: Option<ShortWave>,
+    /// The designed line the vehicle follows (None: straight track).
+    line: Option<LineFollowing>,
 }
 
 /// Body states, their frames and the sensor kinematics at one instant.
@@ -272,13 +283,51 @@ impl Simulation {
                 s
             })
             .collect();
-        let world = RigidBodyWorld::new(&model.body_inits(&states), g, scenario.time_step_s);
-        let sensors = SensorSet::new(vehicle)?;
         let x_rear = model
             .wheelsets
             .iter()
             .map(|&w| model.bodies[w].reference.x)
             .fold(f64::INFINITY, f64::min);
+        let line = match &scenario.line {
+            None => None,
+            Some(l) => {
+                let line = l.load("scenario")?;
+                let need = l.start_m + Self::track_length(scenario, vehicle);
+                if need > line.length_m() {
+                    return Err(SimError::invalid(
+                        "scenario",
+                        "line.start_m",
+                        format!(
+                            "the run needs the line up to s = {need:.1} m, line {:?} ends at {:.1} m",
+                            line.name,
+                            line.length_m()
+                        ),
+                    ));
+                }
+                Some(LineFollowing {
+                    line,
+                    speed: scenario.speed_mps,
+                    s_origin0: l.start_m - x_rear,
+                    g,
+                })
+            }
+        };
+        let mut states = states;
+        if let Some(lf) = &line {
+            // Every body starts on the line, resting in F.
+            let f0 = lf.frame(lf.s_origin(0.0));
+            for s in &mut states {
+                let (p, r) = lf.design_pose(&f0, &s.position);
+                let q = nalgebra::UnitQuaternion::from_rotation_matrix(
+                    &nalgebra::Rotation3::from_matrix_unchecked(r),
+                );
+                s.position = p;
+                s.rotation = q * s.rotation;
+                s.angular_velocity = q * s.angular_velocity;
+            }
+        }
+        let world = RigidBodyWorld::new(&model.body_inits(&states), g, scenario.time_step_s);
+        let sensors = SensorSet::new(vehicle)?;
         let internal = model.initial_internal();
         let references: Vec<Vector3<f64>> = model.bodies.iter().map(|b| b.reference).collect();
         let sensor_design = sensors.design_points(&references);
@@ -329,10 +378,12 @@ impl Simulation {
                 sensors: Vec::with_capacity(n_sensors),
                 motions: Vec::with_capacity(n_sensors),
                 track: Vec::with_capacity(n_wheels),
+                line: Vec::with_capacity(5 + n_wheelsets),
             },
             candidates: [Candidates::default(); 2],
             flex,
             short_wave,
+            line,
         })
     }
 
@@ -473,7 +524,9 @@ impl Simulation {
         record.sensors.clear();
         record.motions.clear();
         record.track.clear();
+        record.line.clear();
         let (states, frames) = (&self.start.states, &self.start.frames);
+        let line_frame = self.line.as_ref().map(|l| l.frame(l.s_origin(t)));
         if self.channels.any() {
             self.sensors
                 .motions_into(frames, &self.sensor_design, &mut record.motions);
@@ -487,6 +540,23 @@ impl Simulation {
             loads,
             &mut self.new_internal,
         );
+        if let (Some(lf), Some(f)) = (&self.line, &line_frame) {
+            for (b, body) in self.model.bodies.iter().enumerate() {
+                if body.world_index.is_some() {
+                    let (force, torque) = lf.inertial_loads(f, body.mass, body.inertia, &states[b]);
+                    loads.force[b] += force;
+                    loads.torque[b] += torque;
+                }
+            }
+            let s = f.s;
+            record.line.extend_from_slice(&[
+                s,
+                lf.line.curvature(s),
+                lf.line.cant(s),
+                (lf.equilibrium_cant(s) - lf.line.cant(s)) * lf.line.curvature(s).signum(),
+                lf.unbalanced_lateral(s),
+            ]);
+        }
         let t_contact = std::time::Instant::now();
         for (k, &wi) in self.model.wheelsets.iter().enumerate() {
             let x_track = self.x_start + self.speed * t + states[wi].position.x;
@@ -507,24 +577,40 @@ impl Simulation {
                     rail.vz += vz;
                 }
             }
+            // On a line: the wheelset in the track frame under it.
+            let local = match (&self.line, &line_frame) {
+                (Some(lf), Some(f)) => Some(lf.wheelset(f, &states[wi])),
+                _ => None,
+            };
+            let (state, frame) = match &local {
+                Some(w) => {
+                    rails[0].vz += w.twist_vz[0];
+                    rails[1].vz += w.twist_vz[1];
+                    record.line.push(w.angle_of_attack);
+                    (&w.state, &w.frame)
+                }
+                None => (&states[wi], &frames[wi]),
+            };
             let c = self
                 .contact
-                .wheelset_on_rails_with(
-                    &states[wi],
-                    &frames[wi],
-                    self.speed,
-                    rails,
-                    &mut self.candidates,
-                )
+                .wheelset_on_rails_with(state, frame, self.speed, rails, &mut self.candidates)
                 .map_err(|e| StopReason::Divergence {
                     t,
                     body: self.model.bodies[wi].name.clone(),
                     what: format!("contact evaluation failed: {e}"),
                 })?;
-            loads.force[wi] += c.force;
-            loads.torque[wi] += c.torque;
+            match &local {
+                Some(w) => {
+                    loads.force[wi] += w.r_rel * c.force;
+                    loads.torque[wi] += w.r_rel * c.torque;
+                }
+                None => {
+                    loads.force[wi] += c.force;
+                    loads.torque[wi] += c.torque;
+                }
+            }
             // Flange climb and lift-off checks.
-            let rel = states[wi].position.y - 0.5 * (rails[0].y + rails[1].y);
+            let rel = state.position.y - 0.5 * (rails[0].y + rails[1].y);
             if rel.abs() > self.flange_climb_m {
                 return Err(StopReason::FlangeClimb {
                     t,
@@ -591,6 +677,7 @@ impl Simulation {
             &mut self.record.sensors,
         );
         self.end = end;
+        let end_frame = self.line.as_ref().map(|l| l.frame(l.s_origin(self.time())));
         for ((b, s), f) in self
             .model
             .bodies
@@ -598,7 +685,12 @@ impl Simulation {
             .zip(&self.end.states)
             .zip(&self.end.frames)
         {
-            let off = (s.position - b.reference).norm();
+            // On a line, from where the line puts the body.
+            let design = match (&self.line, &end_frame) {
+                (Some(lf), Some(fr)) => lf.design_pose(fr, &b.reference).0,
+                _ => b.reference,
+            };
+            let off = (s.position - design).norm();
             // Non-spin angular velocity: a wheelset's axle-box frame, else the body's.
             let fk = if b.kind == BodyKind::Wheelset {
                 f.angular_velocity
@@ -621,6 +713,11 @@ impl Simulation {
         self.start_valid = true;
         self.phase_seconds[0] += clock.elapsed().as_secs_f64();
         Ok(&self.record)
+    }
+
+    /// The designed line the vehicle follows (None on straight track).
+    pub fn line_following(&self) -> Option<&LineFollowing> {
+        self.line.as_ref()
     }
 
     /// The co-moving track under the wheels (None on a rigid track).
@@ -657,6 +754,9 @@ pub struct RunOutcome {
     /// The truth rows end with the flexible track's columns
     /// ([`crate::output::track_columns`]).
     pub flexible_track: bool,
+    /// On a designed line the truth rows end with
+    /// [`crate::output::line_columns`].
+    pub line: bool,
 }
 
 impl RunOutcome {
@@ -667,6 +767,9 @@ impl RunOutcome {
         let mut c = crate::output::truth_columns(self.wheelsets);
         if self.flexible_track {
             c.extend(crate::output::track_columns(self.wheelsets));
+        }
+        if self.line {
+            c.extend(crate::output::line_columns(self.wheelsets));
         }
         c
     }
@@ -703,6 +806,7 @@ pub fn run_scenario_with(
     let names = sim.sensor_names();
     let n_ws = sim.model.wheelsets.len();
     let flexible_track = sim.flexible_track().is_some();
+    let line = sim.line_following().is_some();
     let (stop, steps) = drive(scenario, sim, progress, &mut |r| {
         rec.push(r);
         Ok(())
@@ -715,6 +819,7 @@ pub fn run_scenario_with(
         wheelsets: n_ws,
         channels,
         flexible_track,
+        line,
     })
 }
 
@@ -739,6 +844,9 @@ pub fn table_layout(scenario: &Scenario) -> SimResult<(Vec<crate::output::Column
     let mut truth = crate::output::truth_columns(n_ws);
     if !scenario.track.model.is_rigid() {
         truth.extend(crate::output::track_columns(n_ws));
+    }
+    if scenario.line.is_some() {
+        truth.extend(crate::output::line_columns(n_ws));
     }
     Ok((truth, SensorSet::new(&vehicle)?.names()))
 }
@@ -786,7 +894,8 @@ fn start_run(
         sim.static_loads.clone(),
     )
     .with_channels(channels)
-    .with_track(sim.flexible_track().is_some());
+    .with_track(sim.flexible_track().is_some())
+    .with_line(sim.line_following().is_some());
     Ok((sim, rec))
 }
 

@@ -21,6 +21,12 @@ use crate::track::roughness::{RoughnessSpec, WeldsSpec, WheelDefectSpec};
 /// The TOML text of the default scenario.
 pub const DEFAULT_SCENARIO: &str = include_str!("../data/scenarios/default.toml");
 
+/// Built-in scenarios besides `default`: (name, TOML text).
+pub const BUILTIN_SCENARIOS: &[(&str, &str)] = &[(
+    "beijing-tianjin-like",
+    include_str!("../data/scenarios/beijing-tianjin-like.toml"),
+)];
+
 /// A scenario as read from TOML.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -51,6 +57,9 @@ pub struct Scenario {
     /// When to stop a run as failed.
     #[serde(default)]
     pub limits: LimitSpec,
+    /// The designed line the track follows (`[line]`; none: straight track).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub line: Option<LineRef>,
     /// Wheel defects (`[[wheel_defect]]`: polygon or flat on one wheel).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub wheel_defect: Vec<WheelDefectSpec>,
@@ -106,6 +115,46 @@ pub struct TrackSpec {
 
 fn default_fade() -> f64 {
     20.0
+}
+
+/// `[line]`: a built-in line (`name`) or a line file (`file`: TOML or survey
+/// CSV, [`track_data::line`]), and where on it the run starts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LineRef {
+    /// Built-in line name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Line file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// Line position s under the rear wheelset at t = 0 (track x = 0), m.
+    #[serde(default)]
+    pub start_m: f64,
+}
+
+impl LineRef {
+    /// Loads the line; errors name `line.name` / `line.file` in `src`.
+    pub fn load(&self, src: &str) -> SimResult<track_data::line::Line> {
+        let which = match (&self.name, &self.file) {
+            (Some(n), None) => n,
+            (None, Some(f)) => f,
+            _ => {
+                return Err(SimError::invalid(
+                    src,
+                    "line",
+                    "give exactly one of line.name (a built-in line) and line.file (TOML or CSV)",
+                ));
+            }
+        };
+        let field = if self.name.is_some() {
+            "line.name"
+        } else {
+            "line.file"
+        };
+        track_data::line::builtin::load(which)
+            .map_err(|e| SimError::invalid(src, field, e.to_string()))
+    }
 }
 
 /// Contact settings.
@@ -258,10 +307,13 @@ impl Scenario {
             .expect("the embedded default scenario is valid (tested)")
     }
 
-    /// `default` or a scenario file path.
+    /// `default`, a name of [`BUILTIN_SCENARIOS`] or a scenario file path.
     pub fn load(name_or_path: &str) -> SimResult<Scenario> {
         if name_or_path == "default" {
             return Ok(Scenario::default_scenario());
+        }
+        if let Some((name, text)) = BUILTIN_SCENARIOS.iter().find(|(n, _)| *n == name_or_path) {
+            return Scenario::from_toml_str(text, &format!("built-in scenario {name:?}"));
         }
         let text = std::fs::read_to_string(name_or_path).map_err(|e| SimError::Io {
             path: name_or_path.to_string(),
@@ -418,6 +470,12 @@ impl Scenario {
                     self.initial.lateral_offset_m
                 ),
             );
+        }
+        if let Some(l) = &self.line {
+            if !(l.start_m.is_finite() && l.start_m >= 0.0) {
+                return bad("line.start_m", format!("must be ≥ 0 m, got {}", l.start_m));
+            }
+            l.load(src)?;
         }
         pos(
             "limits.flange_climb_lateral_m",

@@ -13,6 +13,7 @@ pub mod contact;
 pub mod critical_speed;
 pub mod demo;
 pub mod identify;
+pub mod line;
 pub mod model;
 pub mod profile;
 pub mod report;
@@ -40,6 +41,9 @@ pub enum Command {
     /// Track irregularities: synthesize profiles from standard spectra, write target PSDs.
     #[command(subcommand)]
     Track(track::TrackCommand),
+    /// Line layouts (plan, cant, grade): print the element table, plot curvature and cant.
+    #[command(subcommand)]
+    Line(line::LineCommand),
     /// Sample wheel and rail profiles (height, slope, curvature) to a CSV file.
     Profile(profile::ProfileArgs),
     /// The linear vehicle model: modal analysis and state-space export.
@@ -76,6 +80,7 @@ pub enum Command {
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Track(c) => track::run(c),
+        Command::Line(c) => line::run(c),
         Command::Profile(a) => profile::run(a),
         Command::Model(c) => model::run(c),
         Command::Vehicle(c) => vehicle::run(c),

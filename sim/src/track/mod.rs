@@ -12,12 +12,16 @@
 //! * `discrete-beam` (a rail beam on discrete supports in a moving window) is not
 //!   available: choosing it is an error naming `track.model`.
 //!
+//! * On a designed line the vehicle runs in a track-following frame and each
+//!   wheelset's contact in its own track frame ([`line_following`]).
+//!
 //! The wheel sees the rail surface at geometry + rail displacement (and its rate:
 //! V·slope + rail velocity); the reaction −(Y, Q) of its contact force acts on the
 //! rail ([`crate::run::Simulation::step_record`]).
 
 pub mod co_moving;
 pub mod fit;
+pub mod line_following;
 pub mod parameters;
 pub mod receptance;
 pub mod roughness;

@@ -17,7 +17,8 @@
 //!   R = 7000 m: the small curvature step of the cubic parabola at the circle.
 //!   An exit transition (curve to straight) is the same curve run backwards.
 //!
-//! Plan positions of the linear-curvature pieces are integrated from the heading
+//! Plan positions of straights and circles are closed forms; those of the other
+//! linear-curvature pieces are integrated from the heading
 //! by composite 8-point Gauss–Legendre quadrature (panels of at most
 //! [`PANEL_M`]); those of the cubic parabola are its closed form, with its arc
 //! length by the same quadrature rule and x(u) by Newton's method on S(x) = u.
@@ -220,6 +221,15 @@ impl Segment {
             let rot = sign * (x_end * x_end / (2.0 * c)).atan();
             let (s, co) = rot.sin_cos();
             return [co * dx - s * dy, s * dx + co * dy];
+        }
+        if self.kappa[0] == self.kappa[1] {
+            // Straight or circle: x = sin(κu)/κ, y = 2·sin²(κu/2)/κ.
+            let k = self.kappa[0];
+            if k == 0.0 {
+                return [u, 0.0];
+            }
+            let a = k * u;
+            return [a.sin() / k, 2.0 * (0.5 * a).sin().powi(2) / k];
         }
         let panels = (u.abs() / PANEL_M).ceil().max(1.0) as usize;
         let h = u / panels as f64;

@@ -29,7 +29,8 @@
 //! grade_end = 0.005
 //! ```
 //!
-//! Every element is checked and an error names it (`line.element #3 (curve)`):
+//! The first element may start on a curve (a line taken from the middle of a
+//! route). Every element is checked and an error names it (`line.element #3 (curve)`):
 //! a length that is not > 0, a radius that is zero, not finite or below
 //! [`MIN_RADIUS_M`], a cant that is negative or above `max_cant_m`, fields that
 //! do not belong to the kind, and joins where the curvature or the cant would
@@ -238,7 +239,12 @@ impl LineSpec {
                 }
                 Ok(h)
             };
+            let first = i == 0;
             let join = |k_start: f64, h_start: f64| -> Result<()> {
+                if first {
+                    // A line may start anywhere, also on a curve.
+                    return Ok(());
+                }
                 let scale = k_start.abs().max(k_prev.abs());
                 if (k_start - k_prev).abs() > JOIN_TOLERANCE * scale {
                     return Err(Error::invalid(
@@ -262,10 +268,10 @@ impl LineSpec {
                 }
                 Ok(())
             };
-            let (piece, k_end, h_end, kind) = match el.kind.as_str() {
+            let (piece, k_end, h_start, h_end, kind) = match el.kind.as_str() {
                 "straight" => {
                     join(0.0, 0.0)?;
-                    (Segment::linear(l, 0.0, 0.0), 0.0, 0.0, "straight")
+                    (Segment::linear(l, 0.0, 0.0), 0.0, 0.0, 0.0, "straight")
                 }
                 "curve" => {
                     let r = radius(
@@ -276,7 +282,7 @@ impl LineSpec {
                     )?;
                     let h = r.signum() * cant("cant_m", el.cant_m.unwrap_or(0.0))?;
                     join(1.0 / r, h)?;
-                    (Segment::linear(l, 1.0 / r, 1.0 / r), 1.0 / r, h, "curve")
+                    (Segment::linear(l, 1.0 / r, 1.0 / r), 1.0 / r, h, h, "curve")
                 }
                 _ => {
                     let r_end = el
@@ -335,7 +341,7 @@ impl LineSpec {
                     } else {
                         "cubic-parabola"
                     };
-                    (seg, k_end, h_end, kind)
+                    (seg, k_end, h_prev, h_end, kind)
                 }
             };
             pieces.push(Piece {
@@ -343,7 +349,7 @@ impl LineSpec {
                 kind,
                 s0: 0.0,
                 segment: piece,
-                cant: [h_prev, h_end],
+                cant: [h_start, h_end],
                 theta0: 0.0,
                 xy0: [0.0, 0.0],
             });
