@@ -20,6 +20,9 @@
 //!   random profiles of one rail, the contact filter);
 //! * [`defects`]: rail welds and wheel out-of-roundness (polygons, flats);
 //! * [`input_file`]: reading an input file with a cap on its size.
+//! * [`line`]: the design layout of a line (straights, clothoid and
+//!   cubic-parabola transitions, circular curves, cant, grade), from TOML or a
+//!   survey CSV.
 //!
 //! ## Units and signs
 //! SI throughout: positions in m, wavenumbers in rad/m ([`AngularWavenumber`])
@@ -35,6 +38,7 @@ pub mod defects;
 pub mod error;
 pub mod input_file;
 pub mod irregularity;
+pub mod line;
 pub mod measured;
 pub mod profile;
 pub mod roughness;
