@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 use twin::identify::MethodName;
 use vehicle_models::DofSet;
 
+pub mod channels;
 pub mod closed_loop;
 pub mod contact;
 pub mod critical_speed;
@@ -60,6 +61,9 @@ pub enum Command {
     CriticalSpeed(critical_speed::CriticalSpeedArgs),
     /// Identify the wheel/rail forces of a run from its (measured or simulated) sensor signals.
     Identify(identify::IdentifyArgs),
+    /// Channel maps of measured records (`identify --data`): write a template to edit.
+    #[command(subcommand)]
+    Channels(channels::ChannelsCommand),
     /// Simulate, add sensor noise, identify the forces and score them (the main job).
     ClosedLoop(closed_loop::ClosedLoopArgs),
     /// Rebuild the self-contained HTML report of an existing closed-loop run.
@@ -83,6 +87,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(a) => simulate::run(a),
         Command::CriticalSpeed(a) => critical_speed::run(a),
         Command::Identify(a) => identify::run(a),
+        Command::Channels(c) => channels::run(c),
         Command::ClosedLoop(a) => closed_loop::run(a),
         Command::Report(a) => report::run(a),
         Command::Sweep(c) => sweep::run(c),

@@ -57,6 +57,15 @@ pub fn low_pass_zero_phase(signal: &[f64], dt_s: f64, f_max_hz: f64) -> Vec<f64>
     buf[..n].iter().map(|c| c.re * scale).collect()
 }
 
+/// `signal` with every frequency component at or below `f_min_hz` removed:
+/// the complement `x − low_pass_zero_phase(x, dt, f_min)` of the same ideal
+/// zero-phase filter, so the two bands add up to the signal exactly. It
+/// scores an identification from AC-coupled sensors on the band they keep.
+pub fn high_pass_zero_phase(signal: &[f64], dt_s: f64, f_min_hz: f64) -> Vec<f64> {
+    let low = low_pass_zero_phase(signal, dt_s, f_min_hz);
+    signal.iter().zip(&low).map(|(x, l)| x - l).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -28,6 +28,7 @@
 //! * [`results`] — `identified.csv`, `reconstructed.csv`, `lcurve.csv`, scores;
 //! * [`scoring`] — γ, NRMSE, peaks, Y/Q and ΔQ/Q₀;
 //! * [`band_limit`] — the zero-phase band limit a case may score with;
+//! * [`field`] — measured records in: channel map, timestamps, units, orientation, AC coupling, spikes;
 //! * [`closed_loop`] — the whole loop;
 //! * [`cases`] — `default`, `lab`, `highspeed`;
 //! * [`inverse_model`] — the vehicle's state space as the inverse solver's model;
@@ -36,6 +37,7 @@
 pub mod band_limit;
 pub mod cases;
 pub mod closed_loop;
+pub mod field;
 pub mod force_prior;
 pub mod identify;
 pub mod inverse_model;

@@ -246,6 +246,7 @@ pub fn identify_once(
     let dt = sensors.dt_s;
     let wanted = resolve_sensor_axes(&settings.sensors, vehicle)?;
     let (twin, channels) = build_twin(vehicle, settings.dofs, &wanted)?;
+    let twin = twin.with_ac_coupling(&settings.high_pass)?;
     check_sensor_columns(sensors, vehicle, &channels)?;
     let n_steps = sensors.t.len();
     // measured deviations δy (p x N) and the assumed noise
@@ -254,7 +255,7 @@ pub fn identify_once(
     let mut noise_std = Vec::with_capacity(p);
     for (i, c) in channels.iter().enumerate() {
         let col = sensors.column(c).expect("checked");
-        let y0 = rest_reading(c);
+        let y0 = twin.rest_reading_of(twin.measured[i]);
         for (k, v) in col.iter().enumerate() {
             y[(i, k)] = v - y0;
         }
@@ -433,6 +434,7 @@ pub fn identify_once(
         .max()
         .unwrap_or(0);
     let keep = n_steps - trimmed_end;
+    let n_vehicle = twin.vehicle_states();
     let forces = force_channels(&twin, &sol, keep, &sum_sigma);
     let reconstructed = reconstruct(&twin, &sol, keep)?;
     for (_, v) in &mut reconstructed_sigma {
@@ -455,7 +457,7 @@ pub fn identify_once(
         warnings,
         lambda_window_s,
         cost: sol.cost,
-        states: sol.states.columns(0, keep).into_owned(),
+        states: sol.states.view((0, 0), (n_vehicle, keep)).into_owned(),
         linearized_dampers: Vec::new(),
         ar_prior: None,
         gcv: gcv_curve,
@@ -538,7 +540,7 @@ pub(crate) fn reconstruct(
         .iter()
         .enumerate()
         .map(|(i, name)| {
-            let y0 = rest_reading(name);
+            let y0 = twin.rest_reading_of(i);
             (name.clone(), (0..keep).map(|k| y[(i, k)] + y0).collect())
         })
         .collect())

@@ -142,6 +142,11 @@ pub struct IdentifySettings {
     pub dummy_std: Option<f64>,
     /// The prior on the forces ([`ForcePrior`]).
     pub force_prior: ForcePrior,
+    /// AC-coupled measured channels (`acc_…` name, high-pass corner Hz): the
+    /// twin's outputs for them get the same high-pass
+    /// (`crate::field::ac_coupling`) and their reading at rest is 0; empty
+    /// when every channel is DC-coupled.
+    pub high_pass: Vec<(String, f64)>,
 }
 
 /// Default σ of the dummy displacement measurements, m and rad: 10 mm is
@@ -233,6 +238,7 @@ impl IdentifySettings {
             first_pass_lambda: 1e3,
             dummy_std: Some(DEFAULT_DUMMY_STD),
             force_prior: ForcePrior::White,
+            high_pass: Vec::new(),
         }
     }
 }

@@ -20,6 +20,48 @@ pub struct Twin {
     pub reference_force: f64,
     /// Merges done for identifiability (`P_ws1_N = Q_w1L_N + Q_w1R_N`).
     pub merges: Vec<String>,
+    /// Outputs passed through an AC coupling's high-pass (row, corner Hz;
+    /// `crate::field::ac_coupling`); their filter states follow the vehicle's.
+    pub high_passed: Vec<(usize, f64)>,
+}
+
+impl Twin {
+    /// The reading at rest of output `row` in deviation form: 0 for an
+    /// AC-coupled output, else [`rest_reading`] of its name.
+    pub fn rest_reading_of(&self, row: usize) -> f64 {
+        if self.high_passed.iter().any(|(r, _)| *r == row) {
+            0.0
+        } else {
+            rest_reading(&self.model.output_names[row])
+        }
+    }
+
+    /// Number of the vehicle's own states (without AC-coupling filter states).
+    pub fn vehicle_states(&self) -> usize {
+        self.model.a.nrows() - self.high_passed.len()
+    }
+
+    /// The twin with the outputs named in `channels` (name, corner Hz)
+    /// high-passed as the AC coupling of their sensors
+    /// (`crate::field::ac_coupling`); names that are not outputs are ignored.
+    pub fn with_ac_coupling(mut self, channels: &[(String, f64)]) -> Result<Twin> {
+        let rows: Vec<(usize, f64)> = channels
+            .iter()
+            .filter_map(|(c, fc)| {
+                self.model
+                    .output_names
+                    .iter()
+                    .position(|o| o == c)
+                    .map(|r| (r, *fc))
+            })
+            .collect();
+        if rows.is_empty() {
+            return Ok(self);
+        }
+        self.model = crate::field::ac_coupling::high_pass_outputs(&self.model, &rows)?;
+        self.high_passed.extend(rows);
+        Ok(self)
+    }
 }
 
 /// Builds the twin of `vehicle` for the measured channels `channels`
@@ -91,6 +133,7 @@ pub fn build_twin(
             static_forces,
             reference_force,
             merges: Vec::new(),
+            high_passed: Vec::new(),
         },
         kept,
     ))
