@@ -1,14 +1,22 @@
-//! `railtwin identify`: the wheel/rail forces of a run identified from its
-//! sensor signals with the linear twin ([`twin::identify`]).
+//! `railtwin identify`: the wheel/rail forces identified from sensor signals
+//! with the linear twin ([`twin::identify`]).
 //!
-//! Reads `RUN/sensors.csv` (or `--sensors-csv`) and `RUN/manifest.json`
-//! (vehicle and sample rate; from the simulator, or written by hand for a
-//! user's measurements in the same format) and writes `identified.csv`,
-//! `reconstructed.csv`, `lcurve.csv` and `summary.json` to `--out` (default
-//! RUN); with `RUN/truth.csv` present, γ and NRMSE per channel go into the
-//! summary. Bad input (missing or extra sensor columns, NaN/Inf, non-uniform
-//! time, a sample rate other than the model's, an unidentifiable sensor set)
-//! is an error naming the file, line and column; nothing is written then.
+//! Two inputs:
+//!
+//! * `--run DIR`: a simulator run folder, `DIR/sensors.csv` (or
+//!   `--sensors-csv`) and `DIR/manifest.json` (vehicle and sample rate); with
+//!   `DIR/truth.csv` present, γ and NRMSE per channel go into the summary;
+//! * `--data FILE --channels channels.toml`: a measured record (CSV or
+//!   Parquet) and its channel map ([`twin::field`]: time base, units,
+//!   orientation, AC coupling, spikes and channel health; `--strict` makes a
+//!   health finding an error); with `--truth FILE` the scores are in the band
+//!   the AC coupling keeps.
+//!
+//! Writes `identified.csv`, `reconstructed.csv`, `lcurve.csv` and
+//! `summary.json` to `--out` (default: the run folder). Bad input (missing or
+//! extra sensor columns, NaN/Inf, non-uniform time, a sample rate other than
+//! the model's, an unidentifiable sensor set) is an error naming the file,
+//! line and column; nothing is written then.
 
 use std::path::{Path, PathBuf};
 
