@@ -8,15 +8,15 @@
 
 use serde::{Deserialize, Serialize};
 use track_data::irregularity::TrackIrregularity;
-use track_data::profile::{Inclination, Profile, ProfileKind, ProfileSpec};
 use track_data::spectra::{Spectrum, WavelengthBand};
 use track_data::synthesis::{SynthesisOptions, synthesize};
 
-use crate::contact::creep::{CreepModel, Fastsim, LinearKalker, Polach, ShenHedrickElkins};
-use crate::contact::geometry::{TrackWheelsetDimensions, WheelsetGeometry};
 use crate::sim_error::{SimError, SimResult};
 use crate::track::TrackModelKind;
 use crate::track::roughness::{RoughnessSpec, WeldsSpec, WheelDefectSpec};
+
+mod contact;
+pub use contact::{ContactOverrides, ContactSpec, CreepLaw};
 
 /// The TOML text of the default scenario.
 pub const DEFAULT_SCENARIO: &str = include_str!("../data/scenarios/default.toml");
@@ -106,61 +106,6 @@ pub struct TrackSpec {
 
 fn default_fade() -> f64 {
     20.0
-}
-
-/// Contact settings.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ContactSpec {
-    /// `s1002` or a wheel-profile CSV.
-    pub wheel_profile: String,
-    /// `60e1` or a rail-profile CSV (inclined by the vehicle's rail inclination).
-    pub rail_profile: String,
-    /// Flange-back position in the wheel profile frame, m.
-    pub flange_back_m: f64,
-    /// Track gauge, m.
-    pub gauge_m: f64,
-    /// `linear`, `she`, `polach` or `fastsim`.
-    pub creep_law: String,
-    /// Coefficient of friction.
-    pub friction: f64,
-    /// Hunt–Crossley contact damping α, s/m.
-    #[serde(default = "default_alpha")]
-    pub damping_alpha_s_per_m: f64,
-    /// Shear modulus G of wheel and rail steel, Pa (default 82 GPa, the value of
-    /// CONTACT's Manchester benchmark input `examples/mbench_a22_left.inp`).
-    #[serde(default = "default_shear_modulus")]
-    pub shear_modulus_pa: f64,
-    /// Poisson's ratio ν of wheel and rail steel (default 0.28, same source).
-    #[serde(default = "default_poisson")]
-    pub poisson: f64,
-}
-
-fn default_shear_modulus() -> f64 {
-    crate::contact::hertz::Material::steel().shear_modulus
-}
-fn default_poisson() -> f64 {
-    crate::contact::hertz::Material::steel().poisson
-}
-
-fn default_alpha() -> f64 {
-    crate::wheel_rail::CONTACT_DAMPING_ALPHA
-}
-
-impl Default for ContactSpec {
-    fn default() -> Self {
-        ContactSpec {
-            wheel_profile: "s1002".into(),
-            rail_profile: "60e1".into(),
-            flange_back_m: -0.070,
-            gauge_m: 1.435,
-            creep_law: "she".into(),
-            friction: 0.4,
-            damping_alpha_s_per_m: default_alpha(),
-            shear_modulus_pa: default_shear_modulus(),
-            poisson: default_poisson(),
-        }
-    }
 }
 
 /// Initial disturbance.
@@ -388,27 +333,7 @@ impl Scenario {
                 format!("must be ≥ 0 m, got {}", t.fade_in_m),
             );
         }
-        let c = &self.contact;
-        pos("contact.friction", c.friction)?;
-        pos("contact.gauge_m", c.gauge_m)?;
-        if !c.flange_back_m.is_finite() {
-            return bad("contact.flange_back_m", "must be finite".into());
-        }
-        if !(c.damping_alpha_s_per_m.is_finite() && c.damping_alpha_s_per_m >= 0.0) {
-            return bad(
-                "contact.damping_alpha_s_per_m",
-                format!("must be ≥ 0, got {}", c.damping_alpha_s_per_m),
-            );
-        }
-        pos("contact.shear_modulus_pa", c.shear_modulus_pa)?;
-        if !(c.poisson.is_finite() && (0.0..0.5).contains(&c.poisson)) {
-            return bad(
-                "contact.poisson",
-                format!("must lie in [0, 0.5), got {}", c.poisson),
-            );
-        }
-        self.creep_model()
-            .map_err(|m| SimError::invalid(src, "contact.creep_law", m))?;
+        self.contact.validate(src)?;
         if !self.initial.lateral_offset_m.is_finite() || self.initial.lateral_offset_m.abs() > 0.02
         {
             return bad(
@@ -459,82 +384,6 @@ impl Scenario {
             },
             None => spec.default_band(),
         }
-    }
-
-    /// The elastic constants of `[contact]` (`shear_modulus_pa`, `poisson`).
-    pub fn material(&self) -> crate::contact::hertz::Material {
-        crate::contact::hertz::Material {
-            shear_modulus: self.contact.shear_modulus_pa,
-            poisson: self.contact.poisson,
-        }
-    }
-
-    /// The wheel/rail contact of `[contact]` on `geometry` (material, creep
-    /// law, friction, Hunt–Crossley α): what the simulator runs with.
-    pub fn wheel_rail(
-        &self,
-        geometry: WheelsetGeometry,
-    ) -> SimResult<crate::wheel_rail::WheelRail> {
-        Ok(crate::wheel_rail::WheelRail {
-            geometry,
-            material: self.material(),
-            creep: self
-                .creep_model()
-                .map_err(|m| SimError::invalid("scenario", "contact.creep_law", m))?,
-            mu: self.contact.friction,
-            damping_alpha: self.contact.damping_alpha_s_per_m,
-        })
-    }
-
-    /// The creep-force law named by `contact.creep_law`.
-    pub fn creep_model(&self) -> Result<CreepModel, String> {
-        match self.contact.creep_law.as_str() {
-            "linear" => Ok(CreepModel::Linear(LinearKalker::default())),
-            "she" => Ok(CreepModel::ShenHedrickElkins(ShenHedrickElkins::default())),
-            "polach" => Ok(CreepModel::Polach(Polach { falling: None })),
-            "fastsim" => Ok(CreepModel::Fastsim(Fastsim::default())),
-            o => Err(format!("{o:?}: expected linear, she, polach or fastsim")),
-        }
-    }
-
-    /// The wheel and (inclined) rail profiles.
-    pub fn profiles(&self, rail_inclination_rad: f64) -> SimResult<(Profile, Profile)> {
-        let spec = |s: &str, field: &str| -> SimResult<ProfileSpec> {
-            s.parse()
-                .map_err(|e| SimError::invalid("scenario", field, format!("{e}")))
-        };
-        let wheel =
-            spec(&self.contact.wheel_profile, "contact.wheel_profile")?.load(ProfileKind::Wheel)?;
-        let rail =
-            spec(&self.contact.rail_profile, "contact.rail_profile")?.load(ProfileKind::Rail)?;
-        let rail = if rail_inclination_rad.abs() > 0.0 {
-            rail.inclined(Inclination::OneIn(1.0 / rail_inclination_rad.tan()))?
-        } else {
-            rail
-        };
-        Ok((wheel, rail))
-    }
-
-    /// The contact geometry of `vehicle`'s wheelsets on this scenario's rails:
-    /// the scenario's profiles, gauge and flange back with the vehicle's rail
-    /// inclination, back-to-back distance and nominal rolling radius. Used by
-    /// the simulator and by the linear stability analysis, so both see the
-    /// same contact.
-    pub fn wheelset_geometry(
-        &self,
-        vehicle: &vehicle_models::schema::Vehicle,
-    ) -> SimResult<WheelsetGeometry> {
-        let geo = &vehicle.wheelset_geometry;
-        let (wheel, rail) = self.profiles(geo.rail_inclination)?;
-        let dims = TrackWheelsetDimensions {
-            gauge: self.contact.gauge_m,
-            // The gauge is measured 14 mm below the running surface (EN 13848-1).
-            gauge_height: 0.014,
-            back_to_back: geo.back_to_back,
-            flange_back_y: self.contact.flange_back_m,
-            nominal_radius: geo.nominal_rolling_radius,
-        };
-        Ok(WheelsetGeometry::new(&wheel, &rail, dims)?)
     }
 
     /// The track irregularities covering [0, length_m] of track (None for perfect track).

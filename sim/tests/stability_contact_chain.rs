@@ -35,7 +35,7 @@ use vehicle_models::Vehicle;
 fn scenario() -> Scenario {
     let mut sc = Scenario::default_scenario();
     sc.vehicle = "crh380a".into();
-    sc.contact.creep_law = "linear".into();
+    sc.contact.creep_law = sim::scenario::CreepLaw::Linear;
     sc
 }
 

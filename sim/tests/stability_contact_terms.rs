@@ -42,7 +42,7 @@ const SPEED: f64 = 110.0;
 fn scenario() -> Scenario {
     let mut sc = Scenario::default_scenario();
     sc.vehicle = "crh380a".into();
-    sc.contact.creep_law = "linear".into();
+    sc.contact.creep_law = sim::scenario::CreepLaw::Linear;
     sc
 }
 

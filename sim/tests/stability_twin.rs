@@ -75,7 +75,7 @@ fn scenario(vehicle: &str, offset_m: f64) -> Scenario {
     let mut sc = Scenario::default_scenario();
     sc.vehicle = vehicle.into();
     sc.track.kind = "perfect".into();
-    sc.contact.creep_law = "linear".into();
+    sc.contact.creep_law = sim::scenario::CreepLaw::Linear;
     sc.initial.lateral_offset_m = offset_m;
     sc
 }

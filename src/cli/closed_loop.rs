@@ -45,6 +45,9 @@ pub struct ClosedLoopArgs {
     /// Print summary.json on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Overrides of the scenario's `[contact]`.
+    #[command(flatten)]
+    pub contact: super::contact_overrides::ContactOverrideArgs,
 }
 
 /// Runs the command.
@@ -76,7 +79,13 @@ pub fn run(a: ClosedLoopArgs) -> Result<()> {
         a.sensors.clone().unwrap_or(defaults.sensors),
         method,
     )?;
-    let scenario = Scenario::load(&a.scenario)?;
+    let mut scenario = Scenario::load(&a.scenario)?;
+    if a.contact.overrides().any() {
+        a.contact.apply(&mut scenario)?;
+        scenario.validate(&format!("{} with the command-line overrides", a.scenario))?;
+    }
+    let vehicle = vehicle_models::builtin::load(&scenario.vehicle)?;
+    super::contact_overrides::report_contact(&scenario, &vehicle);
     let s = ClosedLoopSettings {
         case,
         scenario_name: a.scenario.clone(),

@@ -53,38 +53,39 @@ pub enum ContactCommand {
     Creep(CreepArgs),
 }
 
-/// Wheel, rail and wheelset/track dimensions.
+/// Wheel, rail and wheelset/track dimensions: from `--scenario` (its
+/// `[contact]` on its vehicle, as the simulator sees them) or from the
+/// profile and dimension options (defaults: the Manchester contact benchmark,
+/// S1002 on 60E1 at 1:40, 1435/1360 mm, flange back −70 mm, r0 0.46 m).
 #[derive(Debug, Args)]
 pub struct GeometryArgs {
-    /// Wheel profile: `s1002` or a CSV file with header y_mm,z_mm or y_m,z_m.
-    #[arg(long, default_value = "s1002")]
-    pub wheel: String,
-    /// Rail profile: `60e1` (alias `uic60`) or a CSV file with header y_mm,z_mm or y_m,z_m.
-    #[arg(long, default_value = "60e1")]
-    pub rail: String,
-    /// Rail inclination: none, 1:40, 1:20 or 1:N.
-    #[arg(long, default_value = "1:40")]
-    pub inclination: String,
-    /// Track gauge in mm, measured 14 mm below the top of rail (EN 13848-1).
-    #[arg(
-        long = "gauge-mm",
-        default_value_t = 1435.0,
-        allow_negative_numbers = true
-    )]
-    pub gauge_mm: f64,
-    /// Back-to-back distance of the wheels in mm.
-    #[arg(
-        long = "back-to-back-mm",
-        default_value_t = 1360.0,
-        allow_negative_numbers = true
-    )]
-    pub back_to_back_mm: f64,
-    /// Flange-back position in the wheel profile frame, mm (−70 for S1002).
-    #[arg(long = "flange-back-mm", default_value_t = -70.0, allow_negative_numbers = true)]
-    pub flange_back_mm: f64,
-    /// Nominal rolling radius at the tape circle, m.
-    #[arg(long = "r0-m", default_value_t = 0.46, allow_negative_numbers = true)]
-    pub r0_m: f64,
+    /// Scenario TOML file (or `default`): its `[contact]` profiles, gauge,
+    /// flange back and back-to-back distance, with its vehicle's rail
+    /// inclination, r0 (and back-to-back distance unless `[contact]` sets one).
+    /// `--gauge-mm` and `--back-to-back-mm` override it.
+    #[arg(long, conflicts_with_all = ["wheel", "rail", "inclination", "flange_back_mm", "r0_m"])]
+    pub scenario: Option<String>,
+    /// Wheel profile: `s1002` or a CSV file with header y_mm,z_mm or y_m,z_m [default: s1002].
+    #[arg(long)]
+    pub wheel: Option<String>,
+    /// Rail profile: `60e1` (alias `uic60`) or a CSV file with header y_mm,z_mm or y_m,z_m [default: 60e1].
+    #[arg(long)]
+    pub rail: Option<String>,
+    /// Rail inclination: none, 1:40, 1:20 or 1:N [default: 1:40].
+    #[arg(long)]
+    pub inclination: Option<String>,
+    /// Track gauge in mm, measured 14 mm below the top of rail (EN 13848-1) [default: 1435, or the scenario's].
+    #[arg(long = "gauge-mm", allow_negative_numbers = true)]
+    pub gauge_mm: Option<f64>,
+    /// Back-to-back distance of the wheels in mm [default: 1360, or the scenario's].
+    #[arg(long = "back-to-back-mm", allow_negative_numbers = true)]
+    pub back_to_back_mm: Option<f64>,
+    /// Flange-back position in the wheel profile frame, mm [default: −70, S1002].
+    #[arg(long = "flange-back-mm", allow_negative_numbers = true)]
+    pub flange_back_mm: Option<f64>,
+    /// Nominal rolling radius at the tape circle, m [default: 0.46].
+    #[arg(long = "r0-m", allow_negative_numbers = true)]
+    pub r0_m: Option<f64>,
     /// Half-range of the lateral shift of the table, mm.
     #[arg(
         long = "y-max-mm",
@@ -207,47 +208,103 @@ fn check_positive(name: &str, v: f64, unit: &str) -> Result<()> {
     Ok(())
 }
 
-/// Builds the wheelset geometry from the options.
-fn build_geometry(g: &GeometryArgs) -> Result<WheelsetGeometry> {
-    check_positive("--gauge-mm", g.gauge_mm, "mm")?;
-    check_positive("--back-to-back-mm", g.back_to_back_mm, "mm")?;
-    check_positive("--r0-m", g.r0_m, "m")?;
-    if !g.flange_back_mm.is_finite() {
+/// The geometry the options describe, in SI units, and what it is called.
+struct ResolvedGeometry {
+    geometry: WheelsetGeometry,
+    /// "wheel X on rail Y" for messages.
+    name: String,
+    gauge_mm: f64,
+    back_to_back_mm: f64,
+}
+
+/// Builds the wheelset geometry from the options (or the scenario) and prints
+/// the values used on stderr.
+fn build_geometry(g: &GeometryArgs) -> Result<ResolvedGeometry> {
+    if let Some(name) = &g.scenario {
+        return scenario_geometry(name, g);
+    }
+    let wheel_name = g.wheel.clone().unwrap_or_else(|| "s1002".into());
+    let rail_name = g.rail.clone().unwrap_or_else(|| "60e1".into());
+    let incl = g.inclination.clone().unwrap_or_else(|| "1:40".into());
+    let gauge_mm = g.gauge_mm.unwrap_or(1435.0);
+    let back_to_back_mm = g.back_to_back_mm.unwrap_or(1360.0);
+    let flange_back_mm = g.flange_back_mm.unwrap_or(-70.0);
+    let r0_m = g.r0_m.unwrap_or(0.46);
+    check_positive("--gauge-mm", gauge_mm, "mm")?;
+    check_positive("--back-to-back-mm", back_to_back_mm, "mm")?;
+    check_positive("--r0-m", r0_m, "m")?;
+    if !flange_back_mm.is_finite() {
+        bail!("invalid --flange-back-mm: got {flange_back_mm}, expected a finite number of mm");
+    }
+    if back_to_back_mm >= gauge_mm {
         bail!(
-            "invalid --flange-back-mm: got {}, expected a finite number of mm",
-            g.flange_back_mm
+            "impossible geometry: gauge {gauge_mm} mm is too narrow for the back-to-back distance {back_to_back_mm} mm (it must be larger)"
         );
     }
-    if g.back_to_back_mm >= g.gauge_mm {
-        bail!(
-            "impossible geometry: gauge {} mm is too narrow for the back-to-back distance {} mm (it must be larger)",
-            g.gauge_mm,
-            g.back_to_back_mm
-        );
-    }
-    let inclination: Inclination = g.inclination.parse()?;
-    let wheel = load_profile(&g.wheel, ProfileKind::Wheel).context("loading the wheel profile")?;
-    let rail = load_profile(&g.rail, ProfileKind::Rail)
+    let inclination: Inclination = incl.parse()?;
+    let wheel =
+        load_profile(&wheel_name, ProfileKind::Wheel).context("loading the wheel profile")?;
+    let rail = load_profile(&rail_name, ProfileKind::Rail)
         .context("loading the rail profile")?
         .inclined(inclination)
         .context("inclining the rail profile")?;
     let dims = TrackWheelsetDimensions {
-        gauge: g.gauge_mm * 1e-3,
-        back_to_back: g.back_to_back_mm * 1e-3,
-        flange_back_y: g.flange_back_mm * 1e-3,
-        nominal_radius: g.r0_m,
+        gauge: gauge_mm * 1e-3,
+        back_to_back: back_to_back_mm * 1e-3,
+        flange_back_y: flange_back_mm * 1e-3,
+        nominal_radius: r0_m,
         ..TrackWheelsetDimensions::default()
     };
-    WheelsetGeometry::new(&wheel, &rail, dims).with_context(|| {
+    let geometry = WheelsetGeometry::new(&wheel, &rail, dims).with_context(|| {
         format!(
-            "placing wheel {} and rail {} (gauge {} mm, back-to-back {} mm, flange back {} mm, r0 {} m)",
-            g.wheel, g.rail, g.gauge_mm, g.back_to_back_mm, g.flange_back_mm, g.r0_m
+            "placing wheel {wheel_name} and rail {rail_name} (gauge {gauge_mm} mm, back-to-back {back_to_back_mm} mm, flange back {flange_back_mm} mm, r0 {r0_m} m)"
         )
+    })?;
+    eprintln!(
+        "contact: wheel {wheel_name} on rail {rail_name} at {incl}, gauge {gauge_mm:.1} mm, \
+         back-to-back {back_to_back_mm:.1} mm, flange back {flange_back_mm:.1} mm, r0 {r0_m:.4} m"
+    );
+    Ok(ResolvedGeometry {
+        geometry,
+        name: format!("wheel {wheel_name} on rail {rail_name}"),
+        gauge_mm,
+        back_to_back_mm,
+    })
+}
+
+/// The geometry of scenario `name` on its vehicle, `--gauge-mm` and
+/// `--back-to-back-mm` overriding it.
+fn scenario_geometry(name: &str, g: &GeometryArgs) -> Result<ResolvedGeometry> {
+    let mut sc = sim::scenario::Scenario::load(name)?;
+    sim::scenario::ContactOverrides {
+        gauge_mm: g.gauge_mm,
+        back_to_back_mm: g.back_to_back_mm,
+        ..Default::default()
+    }
+    .apply(&mut sc.contact)?;
+    let vehicle = vehicle_models::builtin::load(&sc.vehicle)?;
+    super::contact_overrides::report_contact(&sc, &vehicle);
+    let gauge_mm = sc.contact.gauge_m * 1e3;
+    let back_to_back_mm = sc.back_to_back_m(&vehicle) * 1e3;
+    let geometry = sc.wheelset_geometry(&vehicle).with_context(|| {
+        format!(
+            "placing the contact of scenario {name} (vehicle {}, gauge {gauge_mm} mm, back-to-back {back_to_back_mm} mm)",
+            sc.vehicle
+        )
+    })?;
+    Ok(ResolvedGeometry {
+        geometry,
+        name: format!(
+            "wheel {} on rail {}",
+            sc.contact.wheel_profile, sc.contact.rail_profile
+        ),
+        gauge_mm,
+        back_to_back_mm,
     })
 }
 
 /// The rigid-contact table over ±y_max.
-fn rigid_table(g: &GeometryArgs) -> Result<Vec<RigidContact>> {
+fn rigid_table(g: &GeometryArgs) -> Result<(Vec<RigidContact>, String)> {
     check_positive("--step-mm", g.step_mm, "mm")?;
     check_positive("--second-point-gap-mm", g.second_point_gap_mm, "mm")?;
     if !(g.y_max_mm.is_finite() && g.y_max_mm >= 0.0) {
@@ -256,8 +313,8 @@ fn rigid_table(g: &GeometryArgs) -> Result<Vec<RigidContact>> {
             g.y_max_mm
         );
     }
-    let geometry = build_geometry(g)?;
-    geometry
+    let r = build_geometry(g)?;
+    r.geometry
         .rigid_table(
             g.y_max_mm * 1e-3,
             g.step_mm * 1e-3,
@@ -265,10 +322,11 @@ fn rigid_table(g: &GeometryArgs) -> Result<Vec<RigidContact>> {
         )
         .with_context(|| {
             format!(
-                "rigid contact of wheel {} on rail {} (gauge {} mm, back-to-back {} mm) over ±{} mm",
-                g.wheel, g.rail, g.gauge_mm, g.back_to_back_mm, g.y_max_mm
+                "rigid contact of {} (gauge {} mm, back-to-back {} mm) over ±{} mm",
+                r.name, r.gauge_mm, r.back_to_back_mm, g.y_max_mm
             )
         })
+        .map(|rows| (rows, r.name))
 }
 
 fn point_fields(c: Option<&ContactPoint>) -> [String; 4] {
@@ -284,7 +342,7 @@ fn point_fields(c: Option<&ContactPoint>) -> [String; 4] {
 }
 
 fn table(a: TableArgs) -> Result<()> {
-    let rows = rigid_table(&a.geometry)?;
+    let (rows, name) = rigid_table(&a.geometry)?;
     write_atomically(&a.out, |w| {
         writeln!(
             w,
@@ -317,10 +375,8 @@ fn table(a: TableArgs) -> Result<()> {
         Ok(())
     })?;
     eprintln!(
-        "wrote {} rigid-contact rows of wheel '{}' on rail '{}' to {}",
+        "wrote {} rigid-contact rows of {name} to {}",
         rows.len(),
-        a.geometry.wheel,
-        a.geometry.rail,
         a.out.display()
     );
     Ok(())
@@ -391,12 +447,9 @@ fn conicity(a: ConicityArgs) -> Result<()> {
             (y, dr, path.display().to_string())
         }
         None => {
-            let (y, dr) = delta_r_of_table(&rigid_table(&a.geometry)?);
-            (
-                y,
-                dr,
-                format!("{} on {}", a.geometry.wheel, a.geometry.rail),
-            )
+            let (rows, name) = rigid_table(&a.geometry)?;
+            let (y, dr) = delta_r_of_table(&rows);
+            (y, dr, name)
         }
     };
     let mut lines = vec!["amplitude_mm,tan_gamma_e".to_string()];

@@ -10,9 +10,12 @@
 //!   `DIR/root_locus.csv` and `DIR/root_locus.svg`.
 //! * `--method both`: the two, side by side.
 //!
-//! Contact for both: the default scenario's `[contact]` (S1002 on 60E1 at the
-//! vehicle's rail inclination, G = 82 GPa, ν = 0.28, μ = 0.4); the linear
-//! method uses Kalker's linear creep coefficients and the geometry linearised
+//! Contact for both: the `[contact]` of `--scenario` (default: the embedded
+//! scenario's, S1002 on 60E1 at the vehicle's rail inclination, G = 82 GPa,
+//! ν = 0.28, μ = 0.4, SHE creep law) with the overrides `--shear-modulus-pa`,
+//! `--poisson`, `--friction`, `--creep-law`, `--back-to-back-mm`, `--gauge-mm`;
+//! the values used are printed. The nonlinear method runs the scenario's creep
+//! law; the linear method uses Kalker's linear creep coefficients and the geometry linearised
 //! harmonically at `--amplitude-mm` (`--contact rigid`, the default), or
 //! (`--contact chain`) the wheel/rail forces linearised by central
 //! differences of the simulator's own contact chain with the linear Kalker
@@ -24,8 +27,9 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
-use sim::scenario::Scenario;
+use sim::scenario::{CreepLaw, Scenario};
 use sim::stability::ramp_down::{RampSettings, ramp_down};
+use sim::stability::running_gear::running_gear;
 use sim::stability::{
     GeometryLinearisation, LinearCriticalSpeed, StabilityOptions, WheelRailLinearisation,
     critical_speed, root_locus, root_locus_csv, running_model, speed_grid,
@@ -56,9 +60,17 @@ pub enum Contact {
 /// Arguments of `railtwin critical-speed`.
 #[derive(Debug, Args)]
 pub struct CriticalSpeedArgs {
-    /// Built-in vehicle name or a vehicle TOML file.
+    /// Built-in vehicle name or a vehicle TOML file (default: the vehicle of
+    /// `--scenario`; one of the two is required).
     #[arg(long)]
-    pub vehicle: String,
+    pub vehicle: Option<String>,
+    /// Scenario TOML file (or `default`) whose `[contact]` both methods use;
+    /// its track, speed and duration are not used.
+    #[arg(long)]
+    pub scenario: Option<String>,
+    /// Overrides of the scenario's `[contact]`.
+    #[command(flatten)]
+    pub contact_overrides: super::contact_overrides::ContactOverrideArgs,
     /// Method: linear, nonlinear or both.
     #[arg(long, value_enum, default_value_t = Method::Nonlinear)]
     pub method: Method,
@@ -92,11 +104,91 @@ pub struct CriticalSpeedArgs {
     pub out: PathBuf,
 }
 
+/// The scenario (contact) and vehicle of the run, with the overrides applied;
+/// prints the contact values and any vehicle/scenario disagreement.
+fn contact_scenario(a: &CriticalSpeedArgs) -> Result<(Scenario, vehicle_models::Vehicle)> {
+    let mut sc = match &a.scenario {
+        Some(s) => Scenario::load(s)?,
+        None => Scenario::default_scenario(),
+    };
+    match (&a.vehicle, &a.scenario) {
+        (Some(v), _) => sc.vehicle = v.clone(),
+        (None, Some(_)) => {}
+        (None, None) => bail!("--vehicle: give a vehicle (or a --scenario that names one)"),
+    }
+    a.contact_overrides.apply(&mut sc)?;
+    sc.contact.validate(
+        a.scenario
+            .as_deref()
+            .unwrap_or("built-in scenario \"default\""),
+    )?;
+    let vehicle = vehicle_models::builtin::load(&sc.vehicle)?;
+    Ok((sc, vehicle))
+}
+
 fn check_speed(name: &str, v: f64) -> Result<()> {
     if !(v.is_finite() && v > 0.0) {
         bail!("--{name}: {v} is not a finite speed > 0 km/h");
     }
     Ok(())
+}
+
+/// The share of a mode's kinetic energy per wheelset and per bogie (frame
+/// and its wheelsets), the largest of each named first, and the car body.
+fn mode_by_running_gear(vehicle: &vehicle_models::Vehicle, shares: &[(String, f64)]) -> String {
+    let share = |name: &str| {
+        shares
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or(0.0, |(_, s)| *s)
+    };
+    let ws: Vec<(String, f64)> = vehicle
+        .wheelsets()
+        .iter()
+        .map(|&w| {
+            let n = vehicle.bodies[w].name.clone();
+            let s = share(&n);
+            (n, s)
+        })
+        .collect();
+    let gear = running_gear(vehicle);
+    let mut parts = Vec::new();
+    if let Some((n, s)) = ws.iter().max_by(|a, b| a.1.total_cmp(&b.1)) {
+        parts.push(format!("dominated by wheelset {n} ({:.0} %)", 100.0 * s));
+    }
+    let bogies: Vec<(String, f64)> = gear
+        .iter()
+        .filter(|g| g.is_bogie)
+        .map(|g| {
+            let s = share(&g.name) + g.wheelsets.iter().map(|&k| ws[k].1).sum::<f64>();
+            (g.name.clone(), s)
+        })
+        .collect();
+    if let Some((n, s)) = bogies.iter().max_by(|a, b| a.1.total_cmp(&b.1)) {
+        parts.push(format!(
+            "bogie {n} with its wheelsets {:.0} % (bogies: {})",
+            100.0 * s,
+            bogies
+                .iter()
+                .map(|(n, s)| format!("{n} {:.0} %", 100.0 * s))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    let carbody: f64 = vehicle
+        .bodies
+        .iter()
+        .filter(|b| b.kind == vehicle_models::schema::BodyKind::Carbody)
+        .map(|b| share(&b.name))
+        .sum();
+    if vehicle
+        .bodies
+        .iter()
+        .any(|b| b.kind == vehicle_models::schema::BodyKind::Carbody)
+    {
+        parts.push(format!("car body {:.0} %", 100.0 * carbody));
+    }
+    parts.join(", ")
 }
 
 /// The linear analysis: prints its result, writes the root locus, and fails
@@ -109,14 +201,19 @@ fn linear(a: &CriticalSpeedArgs) -> Result<LinearCriticalSpeed> {
         bail!("--amplitude-mm: {} mm is not in (0, 10] mm", a.amplitude_mm);
     }
     let clock = std::time::Instant::now();
-    let vehicle = vehicle_models::builtin::load(&a.vehicle)?;
-    let mut sc = Scenario::default_scenario();
-    sc.vehicle = a.vehicle.clone();
+    let (mut sc, vehicle) = contact_scenario(a)?;
+    super::contact_overrides::report_contact(&sc, &vehicle);
+    if sc.contact.creep_law != CreepLaw::Linear {
+        eprintln!(
+            "note: the linear method uses Kalker's linear creep coefficients, not the {} law",
+            sc.contact.creep_law
+        );
+    }
     let wheel_rail = match a.contact {
         Contact::Rigid => WheelRailLinearisation::RigidContact,
         Contact::Chain => {
             // The same creep assumption as the rigid method: Kalker's linear law.
-            sc.contact.creep_law = "linear".into();
+            sc.contact.creep_law = CreepLaw::Linear;
             WheelRailLinearisation::contact_chain()
         }
     };
@@ -156,8 +253,10 @@ fn linear(a: &CriticalSpeedArgs) -> Result<LinearCriticalSpeed> {
             .to_string(),
     };
     let assumptions = format!(
-        "S1002/60E1 1:40 {contact} (conicity {:.4}, contact-angle slope {:.2} rad/m, \
-         r0 {:.4} m, b {:.4} m), Kalker linear creep f11 {:.3} MN, f22 {:.3} MN (G {:.0} GPa, nu {:.2}), spin moment neglected",
+        "{} on {} {contact} (conicity {:.4}, contact-angle slope {:.2} rad/m, \
+         r0 {:.4} m, b {:.4} m), Kalker linear creep f11 {:.3} MN, f22 {:.3} MN (G {:.1} GPa, nu {:.2}), spin moment neglected",
+        sc.contact.wheel_profile,
+        sc.contact.rail_profile,
         l.conicity,
         l.contact_angle_slope,
         l.rolling_radius,
@@ -170,7 +269,7 @@ fn linear(a: &CriticalSpeedArgs) -> Result<LinearCriticalSpeed> {
     let c = crit.with_context(|| {
         format!(
             "vehicle {}: linear analysis ({assumptions}); root locus written to {} and {}",
-            a.vehicle,
+            sc.vehicle,
             csv_path.display(),
             svg_path.display()
         )
@@ -181,10 +280,11 @@ fn linear(a: &CriticalSpeedArgs) -> Result<LinearCriticalSpeed> {
         .iter()
         .map(|(n, s)| format!("{n} {:.0} %", 100.0 * s))
         .collect();
+    let by = mode_by_running_gear(&vehicle, &c.mode.body_shares);
     println!(
         "vehicle {}: linear critical speed {:.1} km/h ({:.2} m/s), onset frequency {:.3} Hz, dominant DOFs {}; \
-         {assumptions}; bracket {:.1}-{:.1} km/h, {} eigenvalue solutions in {:.2} s; root locus: {}, {}",
-        a.vehicle,
+         critical mode's kinetic energy {by}; {assumptions}; bracket {:.1}-{:.1} km/h, {} eigenvalue solutions in {:.2} s; root locus: {}, {}",
+        sc.vehicle,
         c.speed_mps * 3.6,
         c.speed_mps,
         c.mode.frequency_hz,
@@ -200,15 +300,34 @@ fn linear(a: &CriticalSpeedArgs) -> Result<LinearCriticalSpeed> {
 }
 
 fn nonlinear(a: &CriticalSpeedArgs) -> Result<f64> {
-    let mut s = RampSettings::new(&a.vehicle, a.from_kmh / 3.6, a.to_kmh / 3.6);
+    let (sc, vehicle) = contact_scenario(a)?;
+    super::contact_overrides::report_contact(&sc, &vehicle);
+    let mut s = RampSettings::new(&sc.vehicle, a.from_kmh / 3.6, a.to_kmh / 3.6);
     s.deceleration_mps2 = a.deceleration_mps2;
+    s.contact = sc.contact.clone();
     let clock = std::time::Instant::now();
     let r = ramp_down(&s)?;
+    let show = |x: &sim::stability::ramp_down::Settling| {
+        let v = x
+            .speed_mps
+            .map_or("never above the threshold".to_string(), |v| {
+                format!("{:.1} km/h", v * 3.6)
+            });
+        format!("{} {v} (max {:.2} mm)", x.name, x.max_lateral_m * 1e3)
+    };
+    let per_ws: Vec<String> = r.wheelsets.iter().map(show).collect();
+    let per_bogie: Vec<String> = r
+        .bogies
+        .iter()
+        .map(|b| format!("{} [{}]", show(b), b.wheelsets.join(", ")))
+        .collect();
     println!(
-        "vehicle {}: nonlinear critical speed {:.1} km/h ({:.2} m/s); ramp {:.0} -> {:.0} km/h at {} m/s², \
-         hunting envelope of the leading wheelset below {:.2} mm over {:.0} m \
-         (largest amplitude on the ramp {:.2} mm); {:.1} s simulated in {:.1} s",
-        a.vehicle,
+        "vehicle {}: nonlinear critical speed {:.1} km/h ({:.2} m/s), where the last wheelset stops hunting; \
+         ramp {:.0} -> {:.0} km/h at {} m/s², \
+         hunting envelope of every wheelset below {:.2} mm over {:.0} m \
+         (largest amplitude on the ramp {:.2} mm); {:.1} s simulated in {:.1} s\n  \
+         wheelsets settle at: {}\n  bogies settle at: {}",
+        sc.vehicle,
         r.speed_mps * 3.6,
         r.speed_mps,
         a.from_kmh,
@@ -218,7 +337,9 @@ fn nonlinear(a: &CriticalSpeedArgs) -> Result<f64> {
         s.window_m,
         r.max_lateral_m * 1e3,
         r.trace.last().map_or(0.0, |x| x.t),
-        clock.elapsed().as_secs_f64()
+        clock.elapsed().as_secs_f64(),
+        per_ws.join(", "),
+        per_bogie.join(", ")
     );
     Ok(r.speed_mps)
 }
@@ -229,6 +350,7 @@ pub fn run(a: CriticalSpeedArgs) -> Result<()> {
         Method::Linear => linear(&a).map(|_| ()),
         Method::Nonlinear => nonlinear(&a).map(|_| ()),
         Method::Both => {
+            let name = contact_scenario(&a)?.0.vehicle;
             let lin = linear(&a);
             let non = nonlinear(&a);
             let show = |r: &Result<f64>| match r {
@@ -245,7 +367,7 @@ pub fn run(a: CriticalSpeedArgs) -> Result<()> {
                 .map_err(|e| anyhow::anyhow!("{e:#}"));
             println!(
                 "vehicle {}: linear {} | nonlinear {}",
-                a.vehicle,
+                name,
                 show(&lin_v),
                 show(&non_v)
             );

@@ -19,7 +19,7 @@ pub enum DemoCommand {
     /// The L-curve of a small force identification (vertical10), with γ at each λ.
     Lcurve(DemoArgs),
     /// Root locus of the running vehicle (linear stability).
-    Stability(DemoArgs),
+    Stability(StabilityDemoArgs),
     /// A wheel over a rail weld on rigid vs co-moving flexible track: Q and axle-box acceleration, P2 marked.
     P2(DemoArgs),
 }
@@ -32,6 +32,20 @@ pub struct DemoArgs {
     pub out: PathBuf,
 }
 
+/// Options of the stability demo.
+#[derive(Debug, Args)]
+pub struct StabilityDemoArgs {
+    #[command(flatten)]
+    pub demo: DemoArgs,
+    /// Scenario TOML file (or `default`) whose `[contact]` the root loci use
+    /// (its vehicle, track and speed are not used).
+    #[arg(long, default_value = "default")]
+    pub scenario: String,
+    /// Overrides of the scenario's `[contact]`.
+    #[command(flatten)]
+    pub contact: super::contact_overrides::ContactOverrideArgs,
+}
+
 /// Runs one demo and prints its explanation.
 pub fn run(c: DemoCommand) -> Result<()> {
     let text = match c {
@@ -39,7 +53,11 @@ pub fn run(c: DemoCommand) -> Result<()> {
         DemoCommand::Conicity(a) => crate::demos::conicity::run(&a.out)?,
         DemoCommand::Spectra(a) => crate::demos::spectra::run(&a.out)?,
         DemoCommand::Lcurve(a) => crate::demos::lcurve::run(&a.out)?,
-        DemoCommand::Stability(a) => crate::demos::stability::run(&a.out)?,
+        DemoCommand::Stability(a) => {
+            let mut sc = sim::scenario::Scenario::load(&a.scenario)?;
+            a.contact.apply(&mut sc)?;
+            crate::demos::stability::run(&a.demo.out, &sc)?
+        }
         DemoCommand::P2(a) => crate::demos::p2::run(&a.out)?,
     };
     print!("{text}");

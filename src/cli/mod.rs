@@ -10,6 +10,7 @@ use vehicle_models::DofSet;
 
 pub mod closed_loop;
 pub mod contact;
+pub mod contact_overrides;
 pub mod critical_speed;
 pub mod demo;
 pub mod identify;
@@ -54,9 +55,11 @@ pub enum Command {
     /// Run the nonlinear multibody simulation: true wheel/rail forces and sensor signals.
     Simulate(simulate::SimulateArgs),
     /// Critical speed: nonlinear ramp-down simulation on perfect track after a lateral disturbance (the
-    /// speed below which the leading wheelset's lateral motion stays under 0.1 mm over 150 m by default,
+    /// speed below which the lateral motion of every wheelset stays under 0.1 mm over 150 m by default,
+    /// i.e. where the last wheelset stops hunting, with each wheelset's and each bogie's settling speed,
     /// --method nonlinear), the linearised vehicle's least-damped eigenvalue crossing into the right
-    /// half-plane (--method linear), or both.
+    /// half-plane with the wheelset and bogie that dominate the critical mode (--method linear), or
+    /// both. Contact: the `[contact]` of --scenario with the override flags.
     CriticalSpeed(critical_speed::CriticalSpeedArgs),
     /// Identify the wheel/rail forces of a run from its (measured or simulated) sensor signals.
     Identify(identify::IdentifyArgs),

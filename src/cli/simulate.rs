@@ -34,6 +34,9 @@ pub struct SimulateArgs {
     /// File format of the truth and sensor tables.
     #[arg(long, value_enum, default_value = "csv")]
     pub format: TableFormat,
+    /// Overrides of the scenario's `[contact]`.
+    #[command(flatten)]
+    pub contact: super::contact_overrides::ContactOverrideArgs,
 }
 
 /// Runs the command.
@@ -54,7 +57,10 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         }
         sc.track.seed = Some(s);
     }
+    a.contact.apply(&mut sc)?;
     sc.validate(&format!("{} with the command-line overrides", a.scenario))?;
+    let vehicle = vehicle_models::builtin::load(&sc.vehicle)?;
+    super::contact_overrides::report_contact(&sc, &vehicle);
     // indicatif draws only when stderr is a terminal and stays quiet otherwise.
     let bar = indicatif::ProgressBar::new(0);
     bar.set_style(

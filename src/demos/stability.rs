@@ -116,10 +116,15 @@ fn case(
     file: &str,
     title: &str,
     vehicle: &vehicle_models::Vehicle,
+    contact: &Scenario,
     kmh: (f64, f64, f64),
 ) -> Result<(Option<LinearCriticalSpeed>, String)> {
-    let mut sc = Scenario::default_scenario();
+    let mut sc = contact.clone();
     sc.vehicle = vehicle.name.clone();
+    let mut notes = format!("  {}\n", sc.contact_summary(vehicle));
+    for w in sc.contact_conflicts(vehicle) {
+        notes.push_str(&format!("  warning: {w}\n"));
+    }
     let (model, lin) = running_model(vehicle, &sc, &StabilityOptions::default())?;
     let speeds = speed_grid(kmh.0 / 3.6, kmh.1 / 3.6, kmh.2 / 3.6)?;
     let locus = root_locus(&model, &speeds)?;
@@ -147,11 +152,15 @@ fn case(
     };
     let path = out.join(file);
     draw_root_locus(&path, title, &locus, crit.as_ref())?;
-    Ok((crit, format!("{line}\n  chart: {}\n", path.display())))
+    Ok((
+        crit,
+        format!("{line}\n{notes}  chart: {}\n", path.display()),
+    ))
 }
 
-/// Runs the demo.
-pub fn run(out: &Path) -> Result<String> {
+/// Runs the demo with the `[contact]` of `contact` (its vehicle, track and
+/// speed are not used).
+pub fn run(out: &Path, contact: &Scenario) -> Result<String> {
     let clock = std::time::Instant::now();
     let ws = vehicle_models::builtin::load("wheelset")?;
     let crh = vehicle_models::builtin::load("crh380a")?;
@@ -161,16 +170,23 @@ pub fn run(out: &Path) -> Result<String> {
         Element::Damper { name, .. } => !name.starts_with("yaw_damper"),
         _ => true,
     });
-    let mut text = String::from(
+    let c = &contact.contact;
+    let mut text = format!(
         "Root locus of the running vehicle (linear stability, sim::stability): eigenvalues of the\n\
-         lateral equations linearised about the centred position on straight perfect track, S1002 on\n\
-         60E1 1:40, Kalker linear creep (G = 82 GPa, nu = 0.28), geometry linearised at 3 mm amplitude.\n\n",
+         lateral equations linearised about the centred position on straight perfect track, {} on\n\
+         {} at each vehicle's rail inclination, Kalker linear creep (G = {:.1} GPa, nu = {}),\n\
+         geometry linearised at 3 mm amplitude.\n\n",
+        c.wheel_profile,
+        c.rail_profile,
+        c.shear_modulus_pa * 1e-9,
+        c.poisson
     );
     let (_, t) = case(
         out,
         "stability_wheelset.svg",
         "wheelset on lateral and yaw springs",
         &ws,
+        contact,
         (10.0, 600.0, 10.0),
     )?;
     text.push_str(&t);
@@ -179,6 +195,7 @@ pub fn run(out: &Path) -> Result<String> {
         "stability_crh380a.svg",
         "crh380a as given",
         &crh,
+        contact,
         (50.0, 1000.0, 25.0),
     )?;
     text.push_str(&t);
@@ -187,6 +204,7 @@ pub fn run(out: &Path) -> Result<String> {
         "stability_crh380a_no_yaw_dampers.svg",
         "crh380a without yaw dampers",
         &no_yd,
+        contact,
         (50.0, 1000.0, 25.0),
     )?;
     text.push_str(&t);

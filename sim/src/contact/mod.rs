@@ -12,7 +12,9 @@
 //! * [`creepage`]: creepages from the velocities at the contact point;
 //! * [`geometry`]: contact points of a wheelset on two rails, rigid-contact
 //!   tables, and the online evaluation per time step;
-//! * [`conicity`]: EN 15302 equivalent conicity (Annex B, non-linear Δr method).
+//! * [`conicity`]: EN 15302 equivalent conicity (Annex B, non-linear Δr method);
+//! * [`table_import`]: external contact-geometry tables (CSV, units in the
+//!   header), validated, spline-interpolated.
 //!
 //! # Frames and signs
 //!
@@ -40,3 +42,4 @@ pub mod geometry;
 pub mod hertz;
 pub mod kalker;
 pub mod non_hertzian;
+pub mod table_import;

@@ -19,7 +19,9 @@
 //! * [`locus`]: root locus, `root_locus.csv`, critical speed by bracketing and
 //!   Illinois refinement.
 //! * [`ramp_down`]: the nonlinear counterpart, the critical speed of the
-//!   simulator by the ramp-down method (hunting dies out as the speed falls).
+//!   simulator by the ramp-down method (hunting dies out as the speed falls),
+//!   every wheelset watched;
+//! * [`running_gear`]: which wheelsets run in which bogie.
 //!
 //! ## Coordinates
 //! Car body and bogie frames: lateral y, roll φ, yaw ψ; wheelsets: lateral y
@@ -153,6 +155,7 @@ pub mod linearisation;
 pub mod locus;
 pub mod model;
 pub mod ramp_down;
+pub mod running_gear;
 
 pub use contact_chain::{
     ChainLinearisation, ChainSteps, QuasiStatic, WheelRailTerms, centred_free_rolling,
@@ -209,7 +212,7 @@ impl WheelRailLinearisation {
     /// let mut vehicle = vehicle_models::builtin::load("crh380a").unwrap();
     /// vehicle.wheelset_geometry.back_to_back = 1.360; // two patches per wheel
     /// let mut sc = Scenario::default_scenario();
-    /// sc.contact.creep_law = "linear".into();
+    /// sc.contact.creep_law = sim::scenario::CreepLaw::Linear;
     /// let opts = StabilityOptions {
     ///     wheel_rail: WheelRailLinearisation::contact_chain(),
     ///     ..Default::default()
@@ -273,14 +276,11 @@ pub fn running_model(
     let geometry = scenario_geometry(vehicle, scenario)?;
     let loads = vehicle_models::statics::static_wheel_loads(vehicle, STANDARD_GRAVITY)?;
     let per_ws: Vec<f64> = loads.chunks(2).map(|w| 0.5 * (w[0] + w[1])).collect();
-    let creep =
-        if options.saturated_creep {
-            CreepSlope::Saturated(scenario.creep_model().map_err(|m| {
-                crate::sim_error::SimError::invalid("scenario", "contact.creep_law", m)
-            })?)
-        } else {
-            CreepSlope::Kalker { c33: options.c33 }
-        };
+    let creep = if options.saturated_creep {
+        CreepSlope::Saturated(scenario.creep_model())
+    } else {
+        CreepSlope::Kalker { c33: options.c33 }
+    };
     let lin = linearise_wheelsets(
         &geometry,
         &per_ws,

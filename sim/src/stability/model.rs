@@ -28,6 +28,9 @@ pub struct Mode {
     /// DOFs with the largest share of the mode's kinetic energy (Σ M_ii |v_i|²),
     /// largest first, with their shares (at most three, shares ≥ 5 %).
     pub dominant: Vec<(String, f64)>,
+    /// Every body's share of that kinetic energy (the sum over its DOFs),
+    /// largest first; empty for a pure series-damper mode.
+    pub body_shares: Vec<(String, f64)>,
 }
 
 impl Mode {
@@ -56,6 +59,8 @@ struct SeriesElement {
 pub struct RunningModel {
     /// Names of the lateral DOFs (`cb_y`, `bf1_yaw`, `ws1_y`, …).
     pub dof_names: Vec<String>,
+    /// Name of the body of each lateral DOF (`cb`, `bf1`, `ws1`, …).
+    pub dof_bodies: Vec<String>,
     /// Mass matrix (reduced), kg and kg·m².
     pub m: DMatrix<f64>,
     /// Suspension damping (reduced).
@@ -111,6 +116,7 @@ impl RunningModel {
         let nf = dofs.len();
         // Reduced coordinates and the map T (full = T · reduced).
         let mut names = Vec::new();
+        let mut bodies = Vec::new();
         let mut cols: Vec<DVector<f64>> = Vec::new();
         // The map of generalized forces, T_L: T, except that with contact-chain
         // terms a roll moment on a wheelset reaches its y and ψ equations with
@@ -144,6 +150,7 @@ impl RunningModel {
                     }
                 }
                 names.push(format!("{}_{}", b.name, c.name()));
+                bodies.push(b.name.clone());
                 cols.push(col);
                 cols_l.push(col_l);
             }
@@ -250,6 +257,7 @@ impl RunningModel {
             .collect();
         let model = RunningModel {
             dof_names: names,
+            dof_bodies: bodies,
             m,
             c_suspension: c_s,
             k_suspension: k_s,
@@ -412,6 +420,16 @@ impl RunningModel {
                 .partial_cmp(&energy[i])
                 .unwrap_or(std::cmp::Ordering::Equal)
         });
+        let mut body_shares: Vec<(String, f64)> = Vec::new();
+        if total > 0.0 {
+            for (i, body) in self.dof_bodies.iter().enumerate() {
+                match body_shares.iter_mut().find(|(n, _)| n == body) {
+                    Some(b) => b.1 += energy[i] / total,
+                    None => body_shares.push((body.clone(), energy[i] / total)),
+                }
+            }
+            body_shares.sort_by(|a, b| b.1.partial_cmp(&a.1).unwrap_or(std::cmp::Ordering::Equal));
+        }
         let dominant = if total > 0.0 {
             order
                 .iter()
@@ -429,6 +447,7 @@ impl RunningModel {
             frequency_hz: z.im / (2.0 * std::f64::consts::PI),
             damping_ratio: if mag > 0.0 { -z.re / mag } else { 0.0 },
             dominant,
+            body_shares,
         })
     }
 }

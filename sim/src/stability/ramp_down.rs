@@ -18,18 +18,23 @@
 //!   0.33 kN for a CRH380A wheelset (I_y = 123 kg·m², r0 = 0.43 m) at 0.5 m/s²,
 //!   small against the creep capacity μQ ≈ 29 kN of each of its wheels at
 //!   μ = 0.4 and Q ≈ 73 kN).
-//! * Hunting measure: the lateral displacement `y` of the leading wheelset
+//! * Hunting measure: the lateral displacement `y_k` of every wheelset k
 //!   (relative to the track centre line, which is the design position on perfect
-//!   track), sampled every [`RECORD_EVERY`] steps.
-//! * **Criterion for "hunting has decayed"**: the envelope of `|y|` stays below
-//!   [`RampSettings::threshold_m`] (default 0.1 mm) over a window of
+//!   track), sampled every [`RECORD_EVERY`] steps; on many vehicles the trailing
+//!   bogie hunts down to a lower speed than the leading one.
+//! * **Criterion for "hunting has decayed"**: the envelope of every `|y_k|`
+//!   stays below [`RampSettings::threshold_m`] (default 0.1 mm) over a window of
 //!   [`RampSettings::window_m`] of travelled distance (default 150 m: about eight
 //!   kinematic wavelengths `2π√(r0·b/λ)` (Klingel) of a free wheelset with
 //!   r0 = 0.46 m, b = 0.75 m and conicity λ = 0.04, i.e. 18 m, and about four of a
 //!   rigid bogie of 2.5 m wheelbase, whose wavelength is longer by
 //!   `√(1 + (a/b)²)` with a the half wheelbase (Wickens, Fundamentals of Rail
 //!   Vehicle Dynamics, 2003, ch. 2)). The critical speed is the speed at the last
-//!   sample with `|y| ≥ threshold` before that quiet window. It is a lower
+//!   sample at which any wheelset has `|y_k| ≥ threshold` before that quiet
+//!   window (the speed at which the last wheelset stops hunting). Each
+//!   wheelset's own settling speed is the speed at its last sample with
+//!   `|y_k| ≥ threshold`; a bogie's ([`super::running_gear`]) is the lowest of
+//!   its wheelsets' (where all of them have settled). It is a lower
 //!   estimate of the speed at which the limit cycle ceases to exist: after that
 //!   the oscillation still needs some time to decay below the threshold, during
 //!   which the speed keeps falling; a slower ramp reduces that bias (measured for
@@ -41,8 +46,10 @@
 //!   at `V_to`, or if the simulator stops (divergence, flange climb, lift-off).
 
 use crate::run::Simulation;
-use crate::scenario::Scenario;
+use crate::scenario::{ContactSpec, Scenario};
 use crate::sim_error::{SimError, SimResult};
+
+use super::running_gear::running_gear;
 
 /// Time steps between two recorded samples of the hunting trace.
 pub const RECORD_EVERY: usize = 10;
@@ -70,6 +77,8 @@ pub struct RampSettings {
     pub window_m: f64,
     /// Time step, s.
     pub time_step_s: f64,
+    /// The contact the vehicle runs on (default: the default scenario's).
+    pub contact: ContactSpec,
 }
 
 impl RampSettings {
@@ -86,6 +95,7 @@ impl RampSettings {
             threshold_m: 1e-4,
             window_m: 150.0,
             time_step_s: 1e-4,
+            contact: Scenario::default_scenario().contact,
         }
     }
 
@@ -161,20 +171,42 @@ pub struct TraceSample {
     pub speed_mps: f64,
     /// Lateral displacement of the leading wheelset, m.
     pub lateral_m: f64,
+    /// Largest `|y_k|` over all wheelsets, m.
+    pub envelope_m: f64,
+    /// Position (front to rear) of the wheelset with the largest `|y_k|`.
+    pub widest: usize,
+}
+
+/// Where one wheelset or one bogie stopped hunting.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settling {
+    /// Wheelset or bogie name.
+    pub name: String,
+    /// Names of the wheelsets (one for a wheelset).
+    pub wheelsets: Vec<String>,
+    /// Speed at the last sample with `|y| ≥ threshold` (for a bogie: the
+    /// lowest of its wheelsets'), m/s; `None` if never above the threshold.
+    pub speed_mps: Option<f64>,
+    /// Largest `|y|` after the settling time, m.
+    pub max_lateral_m: f64,
 }
 
 /// The result of a ramp-down run.
 #[derive(Debug, Clone)]
 pub struct CriticalSpeed {
-    /// Nonlinear critical speed, m/s.
+    /// Nonlinear critical speed (the last wheelset stops hunting), m/s.
     pub speed_mps: f64,
-    /// Time of the last sample with `|y| ≥ threshold`, s.
+    /// Time of the last sample with some `|y_k| ≥ threshold`, s.
     pub t_s: f64,
     /// The recorded trace (every [`RECORD_EVERY`] steps) up to the end of the
     /// quiet window.
     pub trace: Vec<TraceSample>,
-    /// Largest `|y|` seen after the settling time, m.
+    /// Largest `|y_k|` of any wheelset after the settling time, m.
     pub max_lateral_m: f64,
+    /// Every wheelset, front to rear.
+    pub wheelsets: Vec<Settling>,
+    /// Every bogie (or lone wheelset), front to rear.
+    pub bogies: Vec<Settling>,
 }
 
 /// Runs the ramp-down method (module docs) and returns the critical speed.
@@ -187,19 +219,27 @@ pub fn ramp_down(settings: &RampSettings) -> SimResult<CriticalSpeed> {
     sc.time_step_s = settings.time_step_s;
     sc.track.kind = "perfect".into();
     sc.initial.lateral_offset_m = settings.initial_offset_m;
+    sc.contact = settings.contact.clone();
     sc.validate(SOURCE)?;
     let mut sim = Simulation::from_scenario(&sc)?;
-    let lead = *sim
-        .model
-        .wheelsets
-        .first()
-        .ok_or_else(|| SimError::Model(format!("vehicle {:?} has no wheelset", sc.vehicle)))?;
-    let y_ref = sim.model.bodies[lead].reference.y;
+    let vehicle = vehicle_models::builtin::load(&sc.vehicle)?;
+    let ws: Vec<usize> = sim.model.wheelsets.clone();
+    if ws.is_empty() {
+        return Err(SimError::Model(format!(
+            "vehicle {:?} has no wheelset",
+            sc.vehicle
+        )));
+    }
+    let y_ref: Vec<f64> = ws
+        .iter()
+        .map(|&w| sim.model.bodies[w].reference.y)
+        .collect();
     let dt = settings.time_step_s;
     let total = (settings.ramp_end_s() / dt).ceil() as usize + 1;
-    let mut trace = Vec::new();
+    let mut trace = Vec::with_capacity(total / RECORD_EVERY + 1);
     let mut last_above: Option<TraceSample> = None;
-    let mut max_lateral: f64 = 0.0;
+    let mut last_above_k: Vec<Option<f64>> = vec![None; ws.len()];
+    let mut max_k: Vec<f64> = vec![0.0; ws.len()];
     for i in 0..total {
         let t = i as f64 * dt;
         sim.speed = settings.speed_at(t);
@@ -213,16 +253,30 @@ pub fn ramp_down(settings: &RampSettings) -> SimResult<CriticalSpeed> {
             continue;
         }
         let ts = sim.time();
+        let speed = settings.speed_at(ts);
+        let states = sim.body_states();
+        let (mut envelope, mut widest) = (0.0f64, 0usize);
+        for (k, (&w, &y0)) in ws.iter().zip(&y_ref).enumerate() {
+            let y = (states[w].position.y - y0).abs();
+            if y > envelope {
+                (envelope, widest) = (y, k);
+            }
+            if y >= settings.threshold_m {
+                last_above_k[k] = Some(speed);
+            }
+            if ts >= settings.settle_s {
+                max_k[k] = max_k[k].max(y);
+            }
+        }
         let s = TraceSample {
             t: ts,
-            speed_mps: settings.speed_at(ts),
-            lateral_m: sim.body_states()[lead].position.y - y_ref,
+            speed_mps: speed,
+            lateral_m: states[ws[0]].position.y - y_ref[0],
+            envelope_m: envelope,
+            widest,
         };
         trace.push(s);
-        if ts >= settings.settle_s {
-            max_lateral = max_lateral.max(s.lateral_m.abs());
-        }
-        if s.lateral_m.abs() >= settings.threshold_m {
+        if envelope >= settings.threshold_m {
             last_above = Some(s);
             continue;
         }
@@ -242,11 +296,38 @@ pub fn ramp_down(settings: &RampSettings) -> SimResult<CriticalSpeed> {
                     ),
                 ));
             }
+            let names: Vec<String> = ws
+                .iter()
+                .map(|&w| sim.model.bodies[w].name.clone())
+                .collect();
+            let wheelsets: Vec<Settling> = (0..ws.len())
+                .map(|k| Settling {
+                    name: names[k].clone(),
+                    wheelsets: vec![names[k].clone()],
+                    speed_mps: last_above_k[k],
+                    max_lateral_m: max_k[k],
+                })
+                .collect();
+            let bogies = running_gear(&vehicle)
+                .into_iter()
+                .map(|g| Settling {
+                    name: g.name,
+                    wheelsets: g.wheelsets.iter().map(|&k| names[k].clone()).collect(),
+                    speed_mps: g
+                        .wheelsets
+                        .iter()
+                        .filter_map(|&k| last_above_k[k])
+                        .reduce(f64::min),
+                    max_lateral_m: g.wheelsets.iter().map(|&k| max_k[k]).fold(0.0, f64::max),
+                })
+                .collect();
             return Ok(CriticalSpeed {
                 speed_mps: la.speed_mps,
                 t_s: la.t,
                 trace,
-                max_lateral_m: max_lateral,
+                max_lateral_m: max_k.iter().copied().fold(0.0, f64::max),
+                wheelsets,
+                bogies,
             });
         }
     }
@@ -295,11 +376,34 @@ mod tests {
         eprintln!("bogie: V_cr = {:.3} m/s at t = {:.3} s", c.speed_mps, c.t_s);
         // The reported sample is above the threshold, at the ramp speed of its time.
         let k = c.trace.iter().position(|x| x.t == c.t_s).unwrap();
-        assert!(c.trace[k].lateral_m.abs() >= s.threshold_m);
+        assert!(c.trace[k].envelope_m >= s.threshold_m);
+        assert!(c.trace[k].envelope_m >= c.trace[k].lateral_m.abs());
         assert_eq!(c.speed_mps, s.speed_at(c.t_s));
-        // Every later sample is below it, over at least the window's distance.
+        // Every later sample of every wheelset is below it, over at least the
+        // window's distance.
         let after = &c.trace[k + 1..];
+        assert!(after.iter().all(|x| x.envelope_m < s.threshold_m));
         assert!(after.iter().all(|x| x.lateral_m.abs() < s.threshold_m));
+        // Both wheelsets of the one bogie are watched; the critical speed is
+        // where the last of them settles, and that is the bogie's speed.
+        assert_eq!(c.wheelsets.len(), 2, "{:?}", c.wheelsets);
+        assert_eq!(c.bogies.len(), 1, "{:?}", c.bogies);
+        assert_eq!(c.bogies[0].wheelsets.len(), 2);
+        let per_ws: Vec<f64> = c.wheelsets.iter().map(|w| w.speed_mps.unwrap()).collect();
+        eprintln!("bogie wheelsets settle at {per_ws:?} m/s");
+        assert!(per_ws.iter().all(|&v| v >= c.speed_mps));
+        assert_eq!(
+            per_ws.iter().copied().fold(f64::INFINITY, f64::min),
+            c.speed_mps
+        );
+        assert_eq!(c.bogies[0].speed_mps, Some(c.speed_mps));
+        assert_eq!(
+            c.max_lateral_m,
+            c.wheelsets
+                .iter()
+                .map(|w| w.max_lateral_m)
+                .fold(0.0, f64::max)
+        );
         let dist: f64 = after
             .windows(2)
             .map(|w| 0.5 * (w[0].speed_mps + w[1].speed_mps) * (w[1].t - w[0].t))
