@@ -25,8 +25,9 @@
 //! Every column is interpolated by the C² natural cubic spline of
 //! [`track_data::spline`] (de Boor 2001, ch. IV); derivatives are the spline's.
 //! The linear quantities at the centre are the conicity
-//! λ = ½ d(r_L − r_R)/dy and the contact-angle slope ε = ½ d(δ_L − δ_R)/dy,
-//! both at y = 0.
+//! λ = ½ d(r_L − r_R)/dy and the contact-angle slope ε = ½ d(δ_L + δ_R)/dy
+//! (signed angles: δ_R < 0, so δ_L + δ_R is the difference of their
+//! magnitudes), both at y = 0.
 
 use std::path::Path;
 
@@ -89,7 +90,7 @@ pub struct CentreValues {
     pub angle_rad: [f64; 2],
     /// Conicity λ = ½ d(r_L − r_R)/dy at y = 0.
     pub conicity: f64,
-    /// Contact-angle slope ε = ½ d(δ_L − δ_R)/dy at y = 0, rad/m.
+    /// Contact-angle slope ε = ½ d(δ_L + δ_R)/dy at y = 0 (signed angles), rad/m.
     pub angle_slope_per_m: f64,
 }
 
@@ -98,7 +99,11 @@ const SIDES: [&str; 2] = ["left", "right"];
 /// A column found in the header: its index and the factor to SI.
 fn find(header: &[String], stem: &str, units: &[(&str, f64)]) -> Option<(usize, f64)> {
     units.iter().find_map(|(u, f)| {
-        let name = format!("{stem}_{u}");
+        let name = if u.is_empty() {
+            stem.to_string()
+        } else {
+            format!("{stem}_{u}")
+        };
         header.iter().position(|h| *h == name).map(|i| (i, *f))
     })
 }
@@ -186,9 +191,13 @@ impl ContactTable {
             .collect();
         let with_hertz = given.iter().all(|&g| g);
         if !with_hertz && given.iter().any(|&g| g) {
-            let missing: Vec<String> = ["a", "b", "c11", "c22", "c23"]
+            let missing: Vec<String> = SIDES
                 .iter()
-                .flat_map(|q| SIDES.iter().map(move |s| format!("{q}_{s}")))
+                .flat_map(|s| {
+                    ["a", "b", "c11", "c22", "c23"]
+                        .iter()
+                        .map(move |q| format!("{q}_{s}"))
+                })
                 .zip(&given)
                 .filter(|(_, g)| !**g)
                 .map(|(n, _)| n)
@@ -358,7 +367,7 @@ impl ContactTable {
             radius_m: [rl.value, rr.value],
             angle_rad: [al.value, ar.value],
             conicity: 0.5 * (rl.first_derivative - rr.first_derivative),
-            angle_slope_per_m: 0.5 * (al.first_derivative - ar.first_derivative),
+            angle_slope_per_m: 0.5 * (al.first_derivative + ar.first_derivative),
         })
     }
 
@@ -436,6 +445,9 @@ mod tests {
         let e = ContactTable::from_csv_str(&cone(0.2, ",a_left_m"), "t.csv")
             .unwrap_err()
             .to_string();
-        assert!(e.contains("only in part") && e.contains("c23_right"), "{e}");
+        assert!(
+            e.contains("only in part") && e.contains("c23_right") && !e.contains("a_left,"),
+            "{e}"
+        );
     }
 }
