@@ -64,6 +64,9 @@ pub struct ClosedLoopArgs {
     /// Refuse a run whose estimated memory exceeds this, GB [default: half of the machine's memory].
     #[arg(long)]
     pub max_memory_gb: Option<f64>,
+    /// Overrides of the scenario's `[contact]`.
+    #[command(flatten)]
+    pub contact: super::contact_overrides::ContactOverrideArgs,
 }
 
 /// `--case` values: the closed-loop cases of [`twin::cases`] and `ladder`.
@@ -126,6 +129,12 @@ pub fn run(a: ClosedLoopArgs) -> Result<()> {
     let mut scenario = Scenario::load_allowing(&scenario_name, a.allow_extreme)?;
     scenario.track.allow_short |= a.allow_short_track;
     check_memory(&case, &scenario, a.max_memory_gb)?;
+    if a.contact.overrides().any() {
+        a.contact.apply(&mut scenario)?;
+        scenario.validate(&format!("{scenario_name} with the command-line overrides"))?;
+    }
+    let vehicle = vehicle_models::builtin::load(&scenario.vehicle)?;
+    super::contact_overrides::report_contact(&scenario, &vehicle);
     let s = ClosedLoopSettings {
         case,
         scenario_name,

@@ -43,6 +43,9 @@ pub struct SimulateArgs {
     /// Refuse a run whose estimated memory exceeds this, GB [default: half of the machine's memory].
     #[arg(long)]
     pub max_memory_gb: Option<f64>,
+    /// Overrides of the scenario's `[contact]`.
+    #[command(flatten)]
+    pub contact: super::contact_overrides::ContactOverrideArgs,
 }
 
 /// Runs the command.
@@ -65,12 +68,15 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         }
         sc.track.seed = Some(s);
     }
+    a.contact.apply(&mut sc)?;
     sc.validate(&format!("{} with the command-line overrides", a.scenario))?;
     crate::memory_budget::check(
         "the simulation's track",
         crate::memory_budget::simulation_bytes(&sc, 0),
         a.max_memory_gb,
     )?;
+    let vehicle = vehicle_models::builtin::load(&sc.vehicle)?;
+    super::contact_overrides::report_contact(&sc, &vehicle);
     // indicatif draws only when stderr is a terminal and stays quiet otherwise.
     let bar = indicatif::ProgressBar::new(0);
     bar.set_style(
