@@ -32,7 +32,14 @@ fn a_closed_standard_output_ends_the_program_quietly_with_exit_code_0() {
         let o = run_into_closed_pipe(args);
         let e = common::stderr(&o);
         assert_eq!(o.status.code(), Some(0), "{args:?}: stderr {e}");
-        assert!(e.is_empty(), "{args:?} printed to stderr: {e}");
+        // Nothing about the pipe: the only stderr a command may print is its
+        // own informational line (the contact values it used).
+        let other: Vec<&str> = e.lines().filter(|l| !l.starts_with("contact: ")).collect();
+        assert!(other.is_empty(), "{args:?} printed to stderr: {e}");
+        assert!(
+            !e.contains("Broken pipe") && !e.contains("panicked"),
+            "{args:?}: {e}"
+        );
     }
 }
 

@@ -28,6 +28,19 @@ pub const MIN_TIME_STEP_S: f64 = 1e-7;
 pub const MIN_DX_M: f64 = track_data::measured::MIN_DX_M;
 /// Largest forward speed without `--allow-extreme`, m/s.
 pub const MAX_SPEED_MPS: f64 = 200.0;
+/// Smallest forward speed, m/s: the creepages divide by the speed, and below
+/// walking pace a rolling-contact model is the wrong tool.
+pub const MIN_SPEED_MPS: f64 = 0.1;
+/// Range of the wheel/rail shear modulus, Pa: 1 GPa (soft polymers' range
+/// ends far below; every wheel and rail steel and cast iron is inside) to
+/// 1000 GPa (above tungsten carbide, 270 GPa).
+pub const SHEAR_MODULUS_RANGE_PA: (f64, f64) = (1e9, 1e12);
+/// Range of the coefficient of friction: above 0 and at most 2 (wheel/rail
+/// adhesion stays below 0.6; 2 leaves room for test-rig and sensitivity studies).
+pub const FRICTION_RANGE: (f64, f64) = (0.0, 2.0);
+/// Range of the track gauge, m: 0.381 m (the narrowest public gauge,
+/// 15 in) to 2.0 m (above the broadest, 1.676 m).
+pub const GAUGE_RANGE_M: (f64, f64) = (0.381, 2.0);
 /// Largest λ_max/λ_min of a synthetic track's wavelength band.
 pub const MAX_BAND_RATIO: f64 = 1e4;
 /// Largest cosine terms × samples of one synthesized component: minutes of

@@ -359,6 +359,14 @@ impl Scenario {
         use crate::limits::{self, at_least, at_most};
         at_least(
             src,
+            "speed_mps",
+            self.speed_mps,
+            limits::MIN_SPEED_MPS,
+            "m/s",
+            "the creepages divide by the speed",
+        )?;
+        at_least(
+            src,
             "time_step_s",
             self.time_step_s,
             limits::MIN_TIME_STEP_S,

@@ -79,7 +79,9 @@ impl ContactOverrideArgs {
 /// warning for every disagreement between the vehicle file and the scenario.
 pub fn report_contact(sc: &Scenario, vehicle: &vehicle_models::Vehicle) {
     eprintln!("{}", sc.contact_summary(vehicle));
-    for w in sc.contact_conflicts(vehicle) {
-        eprintln!("warning: {w}");
+    let conflicts = sc.contact_conflicts(vehicle);
+    if !conflicts.is_empty() {
+        // One line, so that a run's own message stays within a few lines.
+        eprintln!("warning: {}", conflicts.join("; "));
     }
 }

@@ -239,20 +239,54 @@ impl ContactSpec {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                bad(field, format!("must be a finite number > 0, got {v}"))
+                bad(
+                    field,
+                    format!("must be a finite number > 0, got {}", show(v)),
+                )
+            }
+        };
+        use crate::limits::{FRICTION_RANGE, GAUGE_RANGE_M, SHEAR_MODULUS_RANGE_PA, show};
+        let within = |field: &'static str, v: f64, (lo, hi): (f64, f64), unit: &str| {
+            if v > lo && v <= hi {
+                Ok(())
+            } else {
+                bad(
+                    field,
+                    format!(
+                        "{} {unit} is outside ({}, {}] {unit}",
+                        show(v),
+                        show(lo),
+                        show(hi)
+                    ),
+                )
             }
         };
         pos("contact.friction", self.friction)?;
+        within("contact.friction", self.friction, FRICTION_RANGE, "")?;
         pos("contact.gauge_m", self.gauge_m)?;
+        within("contact.gauge_m", self.gauge_m, GAUGE_RANGE_M, "m")?;
         if let Some(b) = self.back_to_back_m {
             pos("contact.back_to_back_m", b)?;
+            // Gauge minus back-to-back is the two flange thicknesses plus the
+            // play between them: 2 × (22–33 mm; a new S1002 flange is 32.5 mm)
+            // plus a few mm, so 0.15 m bounds every real wheelset.
+            if b < self.gauge_m - 0.15 {
+                return bad(
+                    "contact.back_to_back_m",
+                    format!(
+                        "{} mm is more than 150 mm below the gauge {} mm (two flanges and their play)",
+                        show(b * 1e3),
+                        show(self.gauge_m * 1e3)
+                    ),
+                );
+            }
             if b >= self.gauge_m {
                 return bad(
                     "contact.back_to_back_m",
                     format!(
                         "{} mm must be below the gauge {} mm",
-                        b * 1e3,
-                        self.gauge_m * 1e3
+                        show(b * 1e3),
+                        show(self.gauge_m * 1e3)
                     ),
                 );
             }
@@ -267,6 +301,12 @@ impl ContactSpec {
             );
         }
         pos("contact.shear_modulus_pa", self.shear_modulus_pa)?;
+        within(
+            "contact.shear_modulus_pa",
+            self.shear_modulus_pa,
+            SHEAR_MODULUS_RANGE_PA,
+            "Pa",
+        )?;
         if !(self.poisson.is_finite() && (0.0..0.5).contains(&self.poisson)) {
             return bad(
                 "contact.poisson",

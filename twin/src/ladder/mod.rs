@@ -9,7 +9,12 @@
 //! record. The twin is kept honest: it is built from the nominal vehicle of
 //! the base scenario, never from the truth's (on T6 the truth vehicle is
 //! drawn off it, [`mismatch`]), and it knows nothing of the track model,
-//! roughness, defects or sensor chain.
+//! roughness, defects or sensor chain beyond what a user reads on a sensor's
+//! data sheet: on T5/T6 every accelerometer output of the twin gets the
+//! chain's AC-coupling high-pass (`IdentifySettings::high_pass`, corner
+//! `high_pass_hz` of `iepe-field`), as `identify --data` does for a field
+//! record; misalignment, cross-axis sensitivity, scale, bias, drift,
+//! quantisation and the dropout stay unknown to it.
 //!
 //! # Scores
 //! Per identified force channel and band, truth and estimate are passed through
@@ -308,17 +313,22 @@ fn run_job(
         _vehicle_dir = Some(dir);
     }
     let run = simulate_with_noise(&scenario, s.noise_pct, seed).with_context(ctx)?;
-    let measured = match rung.sensor_model() {
-        SensorModel::Ideal => run.noisy.clone(),
+    let chain = AccelerometerSpec::iepe_field();
+    let (measured, high_pass) = match rung.sensor_model() {
+        SensorModel::Ideal => (run.noisy.clone(), Vec::new()),
         SensorModel::Field => {
-            field_sensors::through_field_chain(
-                &run.noisy,
-                nominal,
-                &AccelerometerSpec::iepe_field(),
-                seed,
-            )
-            .with_context(ctx)?
-            .0
+            let rec = field_sensors::through_field_chain(&run.noisy, nominal, &chain, seed)
+                .with_context(ctx)?
+                .0;
+            // A user knows the coupling corner of their sensors (data sheet):
+            // the twin's outputs get the same high-pass.
+            let hp = rec
+                .names
+                .iter()
+                .filter(|n| n.starts_with("acc_"))
+                .map(|n| (n.clone(), chain.high_pass_hz))
+                .collect();
+            (rec, hp)
         }
     };
     let mut rows = Vec::new();
@@ -328,6 +338,7 @@ fn run_job(
         settings.dofs = s.dofs;
         settings.method = method;
         settings.noise_pct = s.noise_pct.max(0.1);
+        settings.high_pass.clone_from(&high_pass);
         let t = Instant::now();
         match identify(nominal, &measured, &settings) {
             Ok(id) => {

@@ -122,7 +122,7 @@ pub fn summary_json(s: &LadderSettings, o: &LadderOutcome) -> serde_json::Value 
         "noise_pct": s.noise_pct,
         "dofs": s.dofs.name(),
         "sensors": s.identify.sensors.items(),
-        "twin": "built from the base scenario's nominal vehicle; knows nothing of the track model, roughness, defects, sensor chain or the truth's drawn parameters",
+        "twin": "built from the base scenario's nominal vehicle; knows nothing of the track model, roughness, defects or the truth's drawn parameters; on T5/T6 its accelerometer outputs get the sensors' AC-coupling high-pass (the data-sheet corner), the other sensor errors stay unknown",
         "bands": ScoreBand::LADDER.iter().map(|b| b.name()).collect::<Vec<_>>(),
         "band_filter": "zero-phase ideal low-pass (FFT of the even extension), applied to truth and estimate alike",
         "gamma_definition": "Pearson correlation on the identified record (means removed), truth matched by t_s",
