@@ -23,14 +23,10 @@ fn settings(duration_s: f64, rungs: &[Rung]) -> LadderSettings {
 fn every_rung_changes_what_the_twin_is_given() {
     let s = settings(1.0, &Rung::ALL);
     let o = run_ladder(&s, &|_, _| {}).unwrap();
-    // T4 needs the curved-track scenario; every other rung runs.
-    assert!(
-        o.skipped.iter().all(|k| k.rung == Rung::T4 && !k.failed),
-        "{:?}",
-        o.skipped
-    );
+    // Every rung runs, the curved one (T4) included.
+    assert!(o.skipped.is_empty(), "{:?}", o.skipped);
     let ran: Vec<Rung> = o.runs.iter().map(|r| r.rung).collect();
-    assert_eq!(ran.len(), Rung::ALL.len() - o.skipped.len());
+    assert_eq!(ran, Rung::ALL.to_vec());
     for w in o.runs.windows(2) {
         let (a, b) = (&w[0], &w[1]);
         let rel = (b.axlebox_z_rms_mps2 - a.axlebox_z_rms_mps2).abs() / a.axlebox_z_rms_mps2;

@@ -8,8 +8,8 @@
 //! | T2 | rail roughness EN ISO 3095 (λ 5 mm – 2 m) and a weld every 100 m | short waves and impacts |
 //! | T2b | T2 with the CNOSSOS-EU average-network roughness instead | a rougher network |
 //! | T3 | T2b plus a 20th-order polygon (20 µm) on `w1L` and a 40 mm flat on `w4R` | wheel out-of-roundness |
-//! | T4 | T3 on a transition and curve with cant | quasi-static curving (needs the curved-track simulator; skipped while the scenario has no `[line]`) |
-//! | T5 | T3/T4 recorded by the field accelerometer chain (`sim::accelerometer`, `iepe-field`) | IEPE band limit and phase, misalignment, cross-axis, scale, bias, drift, ADC, a dropout |
+//! | T4 | T3 entering a curve: the end of a cubic-parabola transition and the R 7000 m, 175 mm cant curve of the `beijing-tianjin-like` line ([`curve_entry`]) | quasi-static curving |
+//! | T5 | T4 recorded by the field accelerometer chain (`sim::accelerometer`, `iepe-field`) | IEPE band limit and phase, misalignment, cross-axis, scale, bias, drift, ADC, a dropout |
 //! | T6 | T5 with the truth vehicle's parameters drawn off the twin's ([`super::mismatch`]) | the twin mismatch a user has |
 //!
 //! Every rung runs at the base scenario's speed and duration, with the time
@@ -23,7 +23,7 @@
 //! Seed 1's T0 is therefore exactly the default closed loop's truth and
 //! noise.
 
-use sim::scenario::Scenario;
+use sim::scenario::{LineRef, Scenario};
 use sim::track::TrackModelKind;
 use sim::track::roughness::{RoughnessSpec, WeldsSpec, WheelDefectKind, WheelDefectSpec};
 
@@ -114,8 +114,10 @@ impl Rung {
             Rung::T2 => "T1 + EN ISO 3095 rail roughness (5 mm - 2 m) + a weld every 100 m",
             Rung::T2b => "T2 with the CNOSSOS-EU average-network rail roughness",
             Rung::T3 => "T2b + 20th-order polygon (20 um) on w1L + 40 mm flat on w4R",
-            Rung::T4 => "T3 on a transition and curve with cant",
-            Rung::T5 => "T3 (T4 where it runs) recorded by the field IEPE accelerometer chain",
+            Rung::T4 => {
+                "T3 entering a curve: transition to R 7000 m, 175 mm cant (beijing-tianjin-like line from s = 1720 m)"
+            }
+            Rung::T5 => "T4 recorded by the field IEPE accelerometer chain",
             Rung::T6 => "T5 with the truth vehicle's parameters drawn off the twin's",
         }
     }
@@ -138,12 +140,6 @@ impl Rung {
     /// duration, geometry) for ladder seed `seed`, or the reason the rung cannot
     /// run in this build.
     pub fn scenario(self, base: &Scenario, seed: u64) -> Result<Scenario, String> {
-        if self == Rung::T4 {
-            return Err(
-                "the simulator has no curved track yet (no `[line]` in the scenario): T4 is skipped and T5/T6 build on T3"
-                    .into(),
-            );
-        }
         let mut s = base.clone();
         s.track.seed = Some(seed);
         if self >= Rung::T1 {
@@ -175,7 +171,23 @@ impl Rung {
         if self >= Rung::T3 {
             s.wheel_defect = wheel_defects();
         }
+        if self >= Rung::T4 && s.line.is_none() {
+            s.line = Some(curve_entry());
+        }
         Ok(s)
+    }
+}
+
+/// T4's curve: the built-in `beijing-tianjin-like` line from s = 1720 m, the
+/// last 350 m of its first cubic-parabola transition (570 m, to R 7000 m and
+/// 175 mm cant) and then the curve itself, so a 10 s run at 70 m/s meets a
+/// transition and a curve (docs/track.md §4). A base scenario with its own
+/// `[line]` keeps it.
+pub fn curve_entry() -> LineRef {
+    LineRef {
+        name: Some("beijing-tianjin-like".into()),
+        file: None,
+        start_m: 1720.0,
     }
 }
 
@@ -243,8 +255,9 @@ mod tests {
         );
         let t3 = Rung::T3.scenario(&base, 1).unwrap();
         assert_eq!(t3.wheel_defect.len(), 2);
-        assert!(Rung::T4.scenario(&base, 1).is_err());
-        assert_eq!(Rung::T5.scenario(&base, 1).unwrap(), t3);
+        let t4 = Rung::T4.scenario(&base, 1).unwrap();
+        assert_eq!(t4.line, Some(curve_entry()));
+        assert_eq!(Rung::T5.scenario(&base, 1).unwrap(), t4);
         assert_eq!(Rung::T5.sensor_model(), SensorModel::Field);
         assert!(Rung::T6.mismatched() && !Rung::T5.mismatched());
         assert_eq!(
