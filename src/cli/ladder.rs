@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use sim::scenario::Scenario;
-use twin::identify::{IdentifySettings, MethodName};
+use twin::identify::IdentifySettings;
 use twin::ladder::{LadderSettings, Rung, run_ladder, table};
 
 use super::closed_loop::ClosedLoopArgs;
@@ -38,12 +38,6 @@ pub fn run(a: ClosedLoopArgs) -> Result<()> {
         s.methods = m.clone();
         s.methods.dedup();
     }
-    if let Some(m) = s.methods.iter().find(|m| **m == MethodName::Gdf) {
-        bail!(
-            "--methods {}: the ladder scores dp, dp-steady, fixed-lag and akf",
-            m.name()
-        );
-    }
     if let Some(r) = &a.rungs {
         s.rungs = r
             .iter()
@@ -59,6 +53,7 @@ pub fn run(a: ClosedLoopArgs) -> Result<()> {
     }
     s.seeds = a.seeds;
     s.noise_pct = a.noise_pct;
+    twin::ladder::validate(&s)?;
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("out/ladder"));
     if out.exists() && !out.is_dir() {
         bail!("--out {}: exists and is not a folder", out.display());

@@ -33,8 +33,9 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 
-use vehicle_models::{SensorGroup, Vehicle};
+use vehicle_models::Vehicle;
 
+use crate::identify::{group_name, sensor_names};
 use crate::records::{Record, SensorRecord};
 use channel_map::{ChannelMap, TimeBase};
 use health::{ChannelFacts, Finding};
@@ -117,12 +118,7 @@ pub fn read_field_record(
                 c.column,
                 c.sensor,
                 vehicle.name,
-                vehicle
-                    .sensors
-                    .iter()
-                    .map(|s| s.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                sensor_names(vehicle)
             ),
         }
     }
@@ -263,14 +259,4 @@ pub fn read_field_record(
         findings,
         columns: col_names,
     })
-}
-
-/// The group name of the plausible-RMS table.
-fn group_name(g: SensorGroup) -> &'static str {
-    match g {
-        SensorGroup::Axlebox => "axlebox",
-        SensorGroup::Bogie => "bogie",
-        SensorGroup::BogieEnd => "bogie_end",
-        SensorGroup::Carbody => "carbody",
-    }
 }

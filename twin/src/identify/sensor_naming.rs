@@ -57,8 +57,9 @@ impl SensorList {
     }
 }
 
-/// The sensor-list name of a group (as `SensorGroup::parse` reads it).
-fn group_name(g: SensorGroup) -> &'static str {
+/// The sensor-list name of a group (as `SensorGroup::parse` reads it; also
+/// the vehicle file's and the data tables' spelling).
+pub fn group_name(g: SensorGroup) -> &'static str {
     match g {
         SensorGroup::Axlebox => "axlebox",
         SensorGroup::Bogie => "bogie",
@@ -147,12 +148,7 @@ pub fn resolve_sensor_axes(list: &SensorList, vehicle: &Vehicle) -> Result<Vec<(
             bail!(
                 "--sensors item {item:?}: neither a sensor group (axlebox, bogie, bogie_end, carbody) nor a sensor of vehicle {:?} ({})",
                 vehicle.name,
-                vehicle
-                    .sensors
-                    .iter()
-                    .map(|s| s.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                sensor_names(vehicle)
             );
         };
         for n in names {
@@ -186,4 +182,14 @@ pub fn rest_reading(output_name: &str) -> f64 {
     } else {
         0.0
     }
+}
+
+/// The vehicle's sensor names, comma-separated (for messages).
+pub fn sensor_names(vehicle: &Vehicle) -> String {
+    vehicle
+        .sensors
+        .iter()
+        .map(|s| s.name.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
 }

@@ -12,6 +12,7 @@ use anyhow::{Context, Result, bail};
 use sim::accelerometer::{AccelerometerSpec, FieldRecordReport, TriaxialRecord, apply_field_chain};
 use vehicle_models::Vehicle;
 
+use crate::identify::group_name;
 use crate::records::SensorRecord;
 
 /// `record` (accelerometer channels `acc_<sensor>_<x|y|z>_mps2`) as the field
@@ -40,10 +41,7 @@ pub fn through_field_chain(
             continue;
         };
         let n = record.columns[*first].len();
-        let group = serde_json::to_value(s.group)?
-            .as_str()
-            .unwrap_or_default()
-            .to_string();
+        let group = group_name(s.group).to_string();
         let axes = [0, 1, 2].map(|a| match idx[a] {
             Some(i) => record.columns[i].clone(),
             None => vec![0.0; n],

@@ -251,7 +251,9 @@ pub fn run_ladder(
     })
 }
 
-fn validate(s: &LadderSettings) -> Result<()> {
+/// Checks the settings (rungs, methods, seeds 1..=1000, noise) before any
+/// work; [`run_ladder`] calls it too.
+pub fn validate(s: &LadderSettings) -> Result<()> {
     if s.rungs.is_empty() {
         bail!("the ladder has no rungs");
     }
