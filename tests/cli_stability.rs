@@ -2,7 +2,9 @@
 //! to end: the root-locus CSV has the documented columns, its grid brackets
 //! the printed critical speed (largest real part < 0 just below it, > 0 just
 //! above), the SVG is written; a range without a crossing fails with a message
-//! that says so; bad options are refused.
+//! that says so, while the default range of a vehicle stable over all of it is
+//! an answer ("above 600 km/h", with its root locus as evidence); bad options
+//! are refused.
 
 mod common;
 use common::{railtwin, stderr};
@@ -108,6 +110,62 @@ fn range_without_a_crossing_says_so() {
     assert!(e.contains("least-damped mode at 50.00 km/h"), "{e}");
     // The root locus of the range is still written, for inspection.
     assert!(dir.path().join("root_locus.csv").exists());
+}
+
+#[test]
+fn default_arguments_give_an_answer_for_the_default_vehicle() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    // Bare command: the default scenario's vehicle (crh380a) by the ramp-down.
+    let o = railtwin(&["critical-speed"]);
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        out.contains("vehicle crh380a: no nonlinear critical speed up to 600.0 km/h"),
+        "{out}"
+    );
+    // The linear method on the default range: stable throughout, and the
+    // written root locus shows it (every real part < 0).
+    let o = railtwin(&["critical-speed", "--method", "linear", "--out", d]);
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        out.contains("no linear critical speed up to 600.0 km/h"),
+        "{out}"
+    );
+    let (_, rows) = read_locus(&dir.path().join("root_locus.csv"));
+    assert!(rows.len() > 40);
+    assert!(rows.iter().all(|r| r.1 < 0.0));
+    let speeds: Vec<f64> = rows.iter().map(|r| r.0).collect();
+    let top = speeds.iter().cloned().fold(f64::MIN, f64::max);
+    assert!((top - 600.0 / 3.6).abs() < 1e-9, "{top}");
+    // The same range given explicitly must bracket a crossing: an error.
+    let o = railtwin(&[
+        "critical-speed",
+        "--method",
+        "linear",
+        "--from-kmh",
+        "600",
+        "--to-kmh",
+        "100",
+        "--out",
+        d,
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("does not bracket a crossing"));
+    // The Manchester coach has its critical speed inside the default range.
+    let o = railtwin(&[
+        "critical-speed",
+        "--vehicle",
+        "manchester-coach",
+        "--method",
+        "linear",
+        "--out",
+        d,
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.contains("linear critical speed 29"), "{out}");
 }
 
 #[test]

@@ -61,7 +61,7 @@ pub enum Contact {
 #[derive(Debug, Args)]
 pub struct CriticalSpeedArgs {
     /// Built-in vehicle name or a vehicle TOML file (default: the vehicle of
-    /// `--scenario`; one of the two is required).
+    /// `--scenario`, or of the embedded default scenario, crh380a).
     #[arg(long)]
     pub vehicle: Option<String>,
     /// Scenario TOML file (or `default`) whose `[contact]` both methods use;
@@ -75,13 +75,13 @@ pub struct CriticalSpeedArgs {
     #[arg(long, value_enum, default_value_t = Method::Nonlinear)]
     pub method: Method,
     /// Start speed of the ramp, km/h (the vehicle must hunt there); for the
-    /// linear method one end of the speed range.
-    #[arg(long, default_value_t = 600.0)]
-    pub from_kmh: f64,
+    /// linear method one end of the speed range [default: 600].
+    #[arg(long, allow_negative_numbers = true)]
+    pub from_kmh: Option<f64>,
     /// End speed of the ramp, km/h (below `--from-kmh`); for the linear method
-    /// the other end of the speed range.
-    #[arg(long, default_value_t = 100.0)]
-    pub to_kmh: f64,
+    /// the other end of the speed range [default: 100].
+    #[arg(long, allow_negative_numbers = true)]
+    pub to_kmh: Option<f64>,
     /// Deceleration of the ramp, m/s² (slower ramps give a less biased result).
     #[arg(long, default_value_t = 0.5)]
     pub deceleration_mps2: f64,
@@ -110,13 +110,41 @@ pub struct CriticalSpeedArgs {
 /// Longest simulated ramp of the nonlinear method, s (an hour).
 const MAX_RAMP_S: f64 = 3600.0;
 
+/// The speed range asked for when `--from-kmh`/`--to-kmh` are not given, km/h
+/// (the range of today's high-speed service with a margin, below the
+/// 720 km/h limit).
+const DEFAULT_RANGE_KMH: (f64, f64) = (600.0, 100.0);
+
+/// The speed range of a run, km/h.
+#[derive(Debug, Clone, Copy)]
+struct Range {
+    from_kmh: f64,
+    to_kmh: f64,
+    /// Neither end was given: the question is "what is the critical speed of
+    /// this vehicle?", and a vehicle stable over the whole default range is an
+    /// answer (the critical speed lies above it), not an error. A range the
+    /// user gave must bracket the critical speed.
+    default: bool,
+}
+
+impl Range {
+    fn of(a: &CriticalSpeedArgs) -> Self {
+        Self {
+            from_kmh: a.from_kmh.unwrap_or(DEFAULT_RANGE_KMH.0),
+            to_kmh: a.to_kmh.unwrap_or(DEFAULT_RANGE_KMH.1),
+            default: a.from_kmh.is_none() && a.to_kmh.is_none(),
+        }
+    }
+}
+
 /// The speeds and the deceleration against their limits, before any work.
 fn check_limits(a: &CriticalSpeedArgs) -> Result<()> {
     use sim::limits::{MAX_SPEED_MPS, show};
-    check_speed("from-kmh", a.from_kmh)?;
-    check_speed("to-kmh", a.to_kmh)?;
+    let r = Range::of(a);
+    check_speed("from-kmh", r.from_kmh)?;
+    check_speed("to-kmh", r.to_kmh)?;
     if !a.allow_extreme {
-        for (name, v) in [("from-kmh", a.from_kmh), ("to-kmh", a.to_kmh)] {
+        for (name, v) in [("from-kmh", r.from_kmh), ("to-kmh", r.to_kmh)] {
             if v > MAX_SPEED_MPS * 3.6 {
                 bail!(
                     "--{name} {} km/h: above the limit {} km/h (above the rail speed record); --allow-extreme lifts it",
@@ -134,13 +162,13 @@ fn check_limits(a: &CriticalSpeedArgs) -> Result<()> {
                 show(d)
             );
         }
-        let ramp_s = (a.from_kmh - a.to_kmh).abs() / 3.6 / d;
+        let ramp_s = (r.from_kmh - r.to_kmh).abs() / 3.6 / d;
         if ramp_s > MAX_RAMP_S {
             bail!(
                 "--deceleration-mps2 {} m/s²: the ramp {} -> {} km/h would take {} s of simulated time, more than the limit {MAX_RAMP_S} s",
                 show(d),
-                show(a.from_kmh),
-                show(a.to_kmh),
+                show(r.from_kmh),
+                show(r.to_kmh),
                 show(ramp_s)
             );
         }
@@ -155,10 +183,8 @@ fn contact_scenario(a: &CriticalSpeedArgs) -> Result<(Scenario, vehicle_models::
         Some(s) => Scenario::load(s)?,
         None => Scenario::default_scenario(),
     };
-    match (&a.vehicle, &a.scenario) {
-        (Some(v), _) => sc.vehicle = v.clone(),
-        (None, Some(_)) => {}
-        (None, None) => bail!("--vehicle: give a vehicle (or a --scenario that names one)"),
+    if let Some(v) = &a.vehicle {
+        sc.vehicle = v.clone();
     }
     a.contact_overrides.apply(&mut sc)?;
     sc.contact.validate(
@@ -240,9 +266,10 @@ fn mode_by_running_gear(vehicle: &vehicle_models::Vehicle, shares: &[(String, f6
 
 /// The linear analysis: prints its result, writes the root locus, and fails
 /// (after writing) when the range does not bracket a crossing.
-fn linear(a: &CriticalSpeedArgs) -> Result<LinearCriticalSpeed> {
-    check_speed("from-kmh", a.from_kmh)?;
-    check_speed("to-kmh", a.to_kmh)?;
+fn linear(a: &CriticalSpeedArgs) -> Result<Option<LinearCriticalSpeed>> {
+    let range = Range::of(a);
+    check_speed("from-kmh", range.from_kmh)?;
+    check_speed("to-kmh", range.to_kmh)?;
     check_speed("step-kmh", a.step_kmh)?;
     if !(a.amplitude_mm.is_finite() && a.amplitude_mm > 0.0 && a.amplitude_mm <= 10.0) {
         bail!("--amplitude-mm: {} mm is not in (0, 10] mm", a.amplitude_mm);
@@ -273,8 +300,8 @@ fn linear(a: &CriticalSpeedArgs) -> Result<LinearCriticalSpeed> {
     };
     let (model, lin) = running_model(&vehicle, &sc, &opts)?;
     let (lo, hi) = (
-        a.from_kmh.min(a.to_kmh) / 3.6,
-        a.from_kmh.max(a.to_kmh) / 3.6,
+        range.from_kmh.min(range.to_kmh) / 3.6,
+        range.from_kmh.max(range.to_kmh) / 3.6,
     );
     let speeds = speed_grid(lo, hi, a.step_kmh / 3.6)?;
     let locus = root_locus(&model, &speeds)?;
@@ -313,6 +340,24 @@ fn linear(a: &CriticalSpeedArgs) -> Result<LinearCriticalSpeed> {
         sc.contact.shear_modulus_pa * 1e-9,
         sc.contact.poisson
     );
+    if crit.is_err() && range.default && stable_throughout(&locus) {
+        let top = locus.last().and_then(|p| least_damped(&p.modes));
+        println!(
+            "vehicle {}: no linear critical speed up to {:.1} km/h: every mode is damped over the \
+             default range {:.1}-{:.1} km/h, so the critical speed lies above it (give a wider range with \
+             --from-kmh/--to-kmh, above 720 km/h with --allow-extreme); least-damped mode at {:.1} km/h: {}; {assumptions}; \
+             root locus: {}, {}",
+            sc.vehicle,
+            hi * 3.6,
+            lo * 3.6,
+            hi * 3.6,
+            hi * 3.6,
+            top.map_or("none".to_string(), describe),
+            csv_path.display(),
+            svg_path.display()
+        );
+        return Ok(None);
+    }
     let c = crit.with_context(|| {
         format!(
             "vehicle {}: linear analysis ({assumptions}); root locus written to {} and {}",
@@ -343,17 +388,59 @@ fn linear(a: &CriticalSpeedArgs) -> Result<LinearCriticalSpeed> {
         csv_path.display(),
         svg_path.display()
     );
-    Ok(c)
+    Ok(Some(c))
 }
 
-fn nonlinear(a: &CriticalSpeedArgs) -> Result<f64> {
+/// Every mode at every speed of the locus has a negative real part.
+fn stable_throughout(locus: &[sim::stability::LocusPoint]) -> bool {
+    locus
+        .iter()
+        .all(|p| p.modes.iter().all(|m| m.eigenvalue.re < 0.0))
+}
+
+/// The mode with the largest real part.
+fn least_damped(modes: &[sim::stability::Mode]) -> Option<&sim::stability::Mode> {
+    modes
+        .iter()
+        .max_by(|x, y| x.eigenvalue.re.total_cmp(&y.eigenvalue.re))
+}
+
+/// A mode in one phrase: eigenvalue, frequency, damping ratio, dominant DOF.
+fn describe(m: &sim::stability::Mode) -> String {
+    format!(
+        "s = {:.4} {:+.4}i 1/s, f = {:.3} Hz, zeta = {:.4}, dominant {}",
+        m.eigenvalue.re,
+        m.eigenvalue.im,
+        m.frequency_hz,
+        m.damping_ratio,
+        m.dominant_dof()
+    )
+}
+
+fn nonlinear(a: &CriticalSpeedArgs) -> Result<Option<f64>> {
+    let range = Range::of(a);
     let (sc, vehicle) = contact_scenario(a)?;
     super::contact_overrides::report_contact(&sc, &vehicle);
-    let mut s = RampSettings::new(&sc.vehicle, a.from_kmh / 3.6, a.to_kmh / 3.6);
+    let mut s = RampSettings::new(&sc.vehicle, range.from_kmh / 3.6, range.to_kmh / 3.6);
     s.deceleration_mps2 = a.deceleration_mps2;
     s.contact = sc.contact.clone();
     let clock = std::time::Instant::now();
-    let r = ramp_down(&s)?;
+    let r = match ramp_down(&s) {
+        Ok(r) => r,
+        // The start speed is checked before the run, so a "from" error of the
+        // ramp is the disturbance decaying at the start speed.
+        Err(sim::SimError::Invalid { field, message, .. }) if range.default && field == "from" => {
+            println!(
+                "vehicle {}: no nonlinear critical speed up to {:.1} km/h, the start of the default ramp: {message}; \
+                 {:.1} s of wall time",
+                sc.vehicle,
+                range.from_kmh,
+                clock.elapsed().as_secs_f64()
+            );
+            return Ok(None);
+        }
+        Err(e) => return Err(e.into()),
+    };
     let show = |x: &sim::stability::ramp_down::Settling| {
         let v = x
             .speed_mps
@@ -377,8 +464,8 @@ fn nonlinear(a: &CriticalSpeedArgs) -> Result<f64> {
         sc.vehicle,
         r.speed_mps * 3.6,
         r.speed_mps,
-        a.from_kmh,
-        a.to_kmh,
+        range.from_kmh,
+        range.to_kmh,
         s.deceleration_mps2,
         s.threshold_m * 1e3,
         s.window_m,
@@ -388,7 +475,7 @@ fn nonlinear(a: &CriticalSpeedArgs) -> Result<f64> {
         per_ws.join(", "),
         per_bogie.join(", ")
     );
-    Ok(r.speed_mps)
+    Ok(Some(r.speed_mps))
 }
 
 /// Runs the command.
@@ -401,13 +488,15 @@ pub fn run(a: CriticalSpeedArgs) -> Result<()> {
             let name = contact_scenario(&a)?.0.vehicle;
             let lin = linear(&a);
             let non = nonlinear(&a);
-            let show = |r: &Result<f64>| match r {
-                Ok(v) => format!("{:.1} km/h", v * 3.6),
+            let top = Range::of(&a).from_kmh.max(Range::of(&a).to_kmh);
+            let show = |r: &Result<Option<f64>>| match r {
+                Ok(Some(v)) => format!("{:.1} km/h", v * 3.6),
+                Ok(None) => format!("above {top:.1} km/h"),
                 Err(e) => format!("none ({})", e.root_cause()),
             };
             let lin_v = lin
                 .as_ref()
-                .map(|c| c.speed_mps)
+                .map(|c| c.as_ref().map(|c| c.speed_mps))
                 .map_err(|e| anyhow::anyhow!("{e:#}"));
             let non_v = non
                 .as_ref()

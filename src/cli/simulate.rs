@@ -90,7 +90,17 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     };
-    let result = simulate_into(&a.out, &sc, a.format, &mut |_| {}, &mut progress, &[]);
+    let (tcols, _) = sim::run::table_layout(&sc)?;
+    let mut peaks = Peaks::new(&tcols);
+    let clock = std::time::Instant::now();
+    let result = simulate_into(
+        &a.out,
+        &sc,
+        a.format,
+        &mut |row| peaks.add(row),
+        &mut progress,
+        &[],
+    );
     bar.finish_and_clear();
     let out = result?;
     if let Some(s) = out.stop {
@@ -99,5 +109,84 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             a.out.display()
         );
     }
+    println!(
+        "simulated {:.3} s of {} at {} m/s in {:.1} s: {} samples at {} Hz in {} ({}); {}",
+        peaks.last_t_s,
+        sc.vehicle,
+        sc.speed_mps,
+        clock.elapsed().as_secs_f64(),
+        peaks.rows,
+        sc.output_rate_hz,
+        a.out.display(),
+        a.format.extension(),
+        peaks.describe()
+    );
     Ok(())
+}
+
+/// The extremes of the truth table shown in the one-line summary: time, the
+/// vertical wheel/rail forces Q and the derailment quotients Y/Q.
+struct Peaks {
+    t: Option<usize>,
+    q: Vec<usize>,
+    yq: Vec<usize>,
+    rows: usize,
+    last_t_s: f64,
+    q_min_n: f64,
+    q_max_n: f64,
+    yq_max: f64,
+}
+
+impl Peaks {
+    fn new(columns: &[sim::output::Column]) -> Self {
+        let of = |prefix: &str| -> Vec<usize> {
+            columns
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.name.starts_with(prefix))
+                .map(|(i, _)| i)
+                .collect()
+        };
+        Self {
+            t: columns.iter().position(|c| c.name == "t_s"),
+            q: of("Q_w"),
+            yq: of("YQ_w"),
+            rows: 0,
+            last_t_s: 0.0,
+            q_min_n: f64::INFINITY,
+            q_max_n: f64::NEG_INFINITY,
+            yq_max: 0.0,
+        }
+    }
+
+    fn add(&mut self, row: &[Option<f64>]) {
+        let at = |i: usize| row.get(i).copied().flatten();
+        self.rows += 1;
+        if let Some(t) = self.t.and_then(at) {
+            self.last_t_s = t;
+        }
+        for &i in &self.q {
+            if let Some(q) = at(i) {
+                self.q_min_n = self.q_min_n.min(q);
+                self.q_max_n = self.q_max_n.max(q);
+            }
+        }
+        for &i in &self.yq {
+            if let Some(x) = at(i) {
+                self.yq_max = self.yq_max.max(x.abs());
+            }
+        }
+    }
+
+    fn describe(&self) -> String {
+        if self.q_min_n > self.q_max_n {
+            return "no wheel/rail forces recorded (truth off)".to_string();
+        }
+        format!(
+            "Q {:.1} to {:.1} kN, largest |Y/Q| {:.3}",
+            self.q_min_n * 1e-3,
+            self.q_max_n * 1e-3,
+            self.yq_max
+        )
+    }
 }

@@ -39,6 +39,7 @@ pub fn builtin_text(name: &str) -> Option<&'static str> {
 pub fn load_builtin(name: &str) -> Result<Vehicle> {
     let text = builtin_text(name).ok_or_else(|| VehicleError::UnknownVehicle {
         name: name.to_string(),
+        also: String::new(),
         available: builtin_names().join(", "),
     })?;
     Vehicle::from_toml_str(text, &format!("built-in vehicle {name:?}"))
@@ -54,7 +55,8 @@ pub fn load(name_or_path: &str) -> Result<Vehicle> {
         return Vehicle::from_file(path);
     }
     Err(VehicleError::UnknownVehicle {
-        name: format!("{name_or_path} (neither a built-in name nor an existing file)"),
+        name: name_or_path.to_string(),
+        also: ", and not an existing file either".to_string(),
         available: builtin_names().join(", "),
     })
 }

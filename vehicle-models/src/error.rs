@@ -26,10 +26,12 @@ pub enum VehicleError {
         message: String,
     },
     /// No built-in vehicle with this name.
-    #[error("unknown built-in vehicle {name:?} (available: {available})")]
+    #[error("unknown built-in vehicle {name:?}{also} (available: {available})")]
     UnknownVehicle {
         /// The name asked for.
         name: String,
+        /// What else was tried (e.g. ", and not an existing file either"), or empty.
+        also: String,
         /// Comma-separated list of the built-in names.
         available: String,
     },

@@ -107,9 +107,12 @@ impl From<CreepLaw> for String {
     }
 }
 
-/// Contact settings.
+/// Contact settings. A `[contact]` section may give any subset of the keys;
+/// the others take the values of [`ContactSpec::default`] (S1002 on 60E1,
+/// flange back −70 mm, gauge 1435 mm, SHE creep law, μ 0.4, G 82 GPa, ν 0.28),
+/// and every command prints the values it runs with.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct ContactSpec {
     /// `s1002` or a wheel-profile CSV.
     pub wheel_profile: String,
@@ -489,6 +492,26 @@ mod tests {
         }
         let e = "magic".parse::<CreepLaw>().unwrap_err();
         assert!(e.contains("magic") && e.contains("fastsim"), "{e}");
+    }
+
+    #[test]
+    fn a_partial_section_takes_the_documented_defaults_for_the_rest() {
+        let c: ContactSpec = toml::from_str("friction = 0.3\ncreep_law = \"polach\"").unwrap();
+        let d = ContactSpec::default();
+        assert_eq!(c.friction, 0.3);
+        assert_eq!(c.creep_law, CreepLaw::Polach);
+        assert_eq!(
+            ContactSpec {
+                friction: d.friction,
+                creep_law: d.creep_law,
+                ..c.clone()
+            },
+            d
+        );
+        c.validate("test").unwrap();
+        // A misspelt key is still an error naming it.
+        let e = toml::from_str::<ContactSpec>("fricton = 0.3").unwrap_err();
+        assert!(e.to_string().contains("fricton"), "{e}");
     }
 
     #[test]
