@@ -5,7 +5,9 @@
 //! of cases per parser keeps the whole file within seconds.
 //!
 //! Targets: vehicle TOML, scenario TOML, measured track CSV, profile CSV, the
-//! run folder's manifest and sensor table, the sweep file.
+//! run folder's manifest and sensor table, the sweep file, the line TOML, the
+//! field channel map, and an exported identification problem (JSON, read back
+//! and solved when it passes).
 
 use proptest::prelude::*;
 use std::path::Path;
@@ -79,10 +81,15 @@ fn mutated(text: &'static str) -> impl Strategy<Value = String> {
     )
 }
 
+/// 48 cases per target. A failing case's seed is saved in
+/// `tests/regressions/parsers_fuzz.txt` (commit it: every later run replays it
+/// first), and the minimal failing input is printed.
 fn config() -> ProptestConfig {
     ProptestConfig {
         cases: 48,
-        failure_persistence: None,
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::WithSource("regressions"),
+        )),
         ..ProptestConfig::default()
     }
 }
@@ -140,6 +147,80 @@ proptest! {
     fn sweep_file(text in mutated(SWEEP)) {
         if let Ok(f) = railtwin::sweep::file::SweepFile::parse(&text, Path::new("fuzz.toml")) {
             let _ = f.runs();
+        }
+    }
+}
+
+/// A channel map of a few axle-box and bogie channels of crh380a.
+fn channel_map_text() -> &'static str {
+    static TEXT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    TEXT.get_or_init(|| {
+        let v = vehicle_models::builtin::load("crh380a").expect("built-in");
+        let names: Vec<String> = ["acc_ab1L_z_mps2", "acc_ab1R_z_mps2", "acc_bf1_y_mps2"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        twin::field::channel_map::template("crh380a", &v, &names)
+    })
+}
+
+/// The export of a small identification problem (a 1-DOF oscillator seen by
+/// an accelerometer, 50 samples).
+fn problem_json() -> &'static str {
+    static TEXT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    TEXT.get_or_init(|| {
+        use nalgebra::DMatrix;
+        let cm = inverse::ContinuousModel::new(
+            DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -1e4, -20.0]),
+            DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+            DMatrix::zeros(2, 0),
+            DMatrix::from_row_slice(1, 2, &[-1e4, -20.0]),
+            DMatrix::from_row_slice(1, 1, &[1.0]),
+            DMatrix::zeros(1, 0),
+            vec!["x_m".into(), "v_m/s".into()],
+            vec!["f_N".into()],
+            vec![],
+            vec!["acc_mps2".into()],
+        )
+        .expect("model");
+        let dm = inverse::discretize(&cm, 1e-3, inverse::Hold::Zoh).expect("sampled");
+        let y = DMatrix::from_fn(1, 50, |_, c| (0.06 * c as f64).sin());
+        let p = inverse::Problem::new(
+            dm,
+            y,
+            DMatrix::zeros(0, 50),
+            inverse::Weights::from_noise_std(&[0.01], &[1e-8]).expect("weights"),
+            inverse::InitialState::Given(nalgebra::DVector::zeros(2)),
+        )
+        .expect("problem");
+        p.export_json().expect("export")
+    })
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn line_toml(text in mutated(track_data::line::builtin::BUILTIN[0].1)) {
+        if let Ok(spec) = track_data::line::LineSpec::from_toml_str(&text, "fuzz.toml") {
+            if let Ok(line) = spec.build("fuzz.toml") {
+                prop_assert!(line.length_m().is_finite() && line.length_m() > 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn channel_map(text in mutated(channel_map_text())) {
+        let _ = twin::field::channel_map::ChannelMap::from_toml_str(&text, Path::new("dir/channels.toml"));
+    }
+
+    #[test]
+    fn exported_problem(text in mutated(problem_json())) {
+        if let Ok(p) = inverse::Problem::from_export_json(&text, "fuzz.json") {
+            // What passes is solvable: finite forces or a clean error.
+            if let Ok(sol) = inverse::solve(&p, &inverse::SolveOptions::new(inverse::Method::Dp)) {
+                prop_assert!(sol.forces.iter().all(|f| f.is_finite()));
+            }
         }
     }
 }

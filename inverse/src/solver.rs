@@ -128,7 +128,42 @@ pub struct Solution {
 /// Without feedthrough (J = 0, ZOH) the last force f_N influences no output,
 /// so every Tikhonov method returns exactly f_N = 0 (end effect; trim or pad
 /// the record, docs/inverse.md §1.6 item 1).
+///
+/// A solution that is not finite (data or weights so large that double
+/// precision overflows, e.g. a sample of 1e308 m/s²) is an error, never a
+/// result.
 pub fn solve(problem: &Problem, opts: &SolveOptions) -> Result<Solution> {
+    finite(solve_method(problem, opts)?, problem.y.amax())
+}
+
+/// The solution when its forces, states, outputs and σ are finite.
+fn finite(sol: Solution, y_max: f64) -> Result<Solution> {
+    let parts = [
+        ("forces", Some(&sol.forces)),
+        ("states", Some(&sol.states)),
+        ("outputs", Some(&sol.outputs)),
+        ("sigma", sol.sigma.as_ref()),
+    ];
+    for (name, m) in parts {
+        if let Some(m) = m {
+            if let Some(i) = m.iter().position(|v| !v.is_finite()) {
+                let rows = m.nrows().max(1);
+                return Err(crate::error::InverseError::Invalid {
+                    field: format!("solution {name}"),
+                    reason: format!(
+                        "non-finite value at row {}, step {}: the data or the weights overflow double precision (largest |y| {:e})",
+                        i % rows,
+                        i / rows,
+                        y_max
+                    ),
+                });
+            }
+        }
+    }
+    Ok(sol)
+}
+
+fn solve_method(problem: &Problem, opts: &SolveOptions) -> Result<Solution> {
     if problem.dummy.is_some()
         && matches!(
             opts.method,
