@@ -7,8 +7,9 @@
 //!
 //! An option is numeric when its value parser accepts `1.5` or `7` and refuses
 //! `abc`. Each command gets the base arguments of a short valid run
-//! ([`base_args`]), so a value the command accepts finishes quickly; the option
-//! under test overrides its base value.
+//! ([`base_args`]: 0.2 s records for identify, closed-loop and the sweeps,
+//! small contact tables), so a value the command accepts finishes quickly; the
+//! option under test overrides its base value.
 
 use std::path::Path;
 use std::process::Command;
@@ -119,11 +120,35 @@ fn base_args(path: &str, dir: &Path) -> Result<Vec<String>, &'static str> {
             ],
             "creep.csv",
         ),
-        "contact table" | "contact conicity" => {
-            return Err("a valid run builds the contact tables, tens of seconds");
+        "contact table" => v(&["--y-max-mm", "2", "--step-mm", "1"], "table.csv"),
+        "contact conicity" => vec![
+            "--y-max-mm".into(),
+            "8".into(),
+            "--step-mm".into(),
+            "0.5".into(),
+            "--amplitudes-mm".into(),
+            "1,3".into(),
+        ],
+        "identify" => {
+            let mut a = v(&["--lambda", "1"], "identified");
+            a.extend(["--run".to_string(), d("run")]);
+            a
         }
-        "identify" | "closed-loop" | "sweep run" | "sweep slurm" | "sweep plan" => {
-            return Err("a valid run simulates or identifies for seconds to minutes");
+        "closed-loop" => {
+            let mut a = v(&[], "closed-loop");
+            a.extend(["--scenario".to_string(), d("short.toml")]);
+            a
+        }
+        "line show" => {
+            let mut a = v(&[], "line");
+            a.insert(0, "beijing-tianjin-like".into());
+            a
+        }
+        "demo stability" => v(&[], "demo"),
+        "sweep run" | "sweep slurm" => {
+            let mut a = v(&[], "sweep");
+            a.insert(0, d("sweep.toml"));
+            a
         }
         _ => return Err("no base arguments"),
     })
@@ -198,6 +223,27 @@ fn every_numeric_option_takes_extreme_values_cleanly_and_quickly() {
         "{}",
         String::from_utf8_lossy(&made.stderr)
     );
+    // A 0.2 s run folder for identify, a 0.2 s scenario for closed-loop, a
+    // one-run sweep of 0.2 s.
+    let made = Command::new(env!("CARGO_BIN_EXE_railtwin"))
+        .args(["simulate", "--duration-s", "0.2", "--out"])
+        .arg(tmp.path().join("run"))
+        .output()
+        .expect("the binary runs");
+    assert!(
+        made.status.success(),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
+    let short =
+        sim::scenario::DEFAULT_SCENARIO.replacen("duration_s = 10.0", "duration_s = 0.2", 1);
+    assert_ne!(short, sim::scenario::DEFAULT_SCENARIO);
+    std::fs::write(tmp.path().join("short.toml"), short).expect("scenario written");
+    std::fs::write(
+        tmp.path().join("sweep.toml"),
+        "seed = 11\n[base]\nduration_s = 0.2\n[axes]\nspeed_mps = [70]\n",
+    )
+    .expect("sweep written");
     let mut failures = Vec::new();
     let mut tried = 0;
     let mut skipped = Vec::new();
@@ -229,8 +275,18 @@ fn every_numeric_option_takes_extreme_values_cleanly_and_quickly() {
                 }
                 args.push(format!("--{opt}={value}"));
                 let o = run(&args, tmp.path());
-                tried += 1;
                 let line = format!("railtwin {}", args.join(" "));
+                // An option that needs other arguments than the base run's
+                // (e.g. identify --resample-hz needs --data and --channels):
+                // clap refuses it before any work; not a test of the value.
+                if o.code == Some(2)
+                    && o.stderr
+                        .contains("the following required arguments were not provided")
+                {
+                    skipped.push(format!("{name} --{opt} (needs other arguments)"));
+                    break;
+                }
+                tried += 1;
                 let clean_error = o.code == Some(2)
                     && o.stderr.lines().count() <= 3
                     && !o.stderr.contains("panicked")

@@ -34,6 +34,9 @@ pub struct ShowArgs {
     pub speed_mps: f64,
 }
 
+/// Most samples of the plot and the CSV (1e6 rows: 1 cm spacing over 10 km).
+const MAX_SAMPLES: usize = 1_000_000;
+
 /// Runs `railtwin line …`.
 pub fn run(c: LineCommand) -> Result<()> {
     match c {
@@ -58,6 +61,17 @@ fn show(a: ShowArgs) -> Result<()> {
         bail!("--speed-mps {}: expected a speed > 0 m/s", a.speed_mps);
     }
     let line = builtin::load(&a.line)?;
+    let samples_wanted = line.length_m() / a.step_m;
+    if samples_wanted > MAX_SAMPLES as f64 {
+        bail!(
+            "--step-m {}: {:.3e} samples over the {:.1} m of line {}, more than the limit {MAX_SAMPLES} (a spacing of at least {:.3} m)",
+            sim::limits::show(a.step_m),
+            samples_wanted,
+            line.length_m(),
+            line.name,
+            line.length_m() / MAX_SAMPLES as f64
+        );
+    }
     println!(
         "line {}: {:.1} m, rail centres {} m, cant limit {} mm",
         line.name,
