@@ -5,7 +5,8 @@
 //! continuous response), two vertical channels mounted z-down, Unix-epoch
 //! millisecond timestamps with ±1 µs jitter and one 5000 m/s² spike. The
 //! forces identified from it must match, per wheelset, those identified from
-//! the run's own sensors, both scored in the band the AC coupling keeps.
+//! the run's own sensors, both scored in the band the AC coupling keeps; with
+//! `--strict` the spike's warning is an error and nothing is written.
 
 mod common;
 
@@ -217,4 +218,26 @@ fn a_field_form_record_identifies_the_wheelset_forces_of_the_original_sensors() 
     }
     let jitter = summary["time"]["max_jitter_s"].as_f64().unwrap();
     assert!(jitter > 0.5e-6 && jitter < 2e-6, "jitter {jitter}");
+    // --strict turns the spike warning into an error before any result.
+    let strict = field.join("id-strict");
+    let o = railtwin(&[
+        "identify",
+        "--data",
+        field.join("field.csv").to_str().unwrap(),
+        "--channels",
+        field.join("channels.toml").to_str().unwrap(),
+        "--out",
+        strict.to_str().unwrap(),
+        "--lambda",
+        "1e3",
+        "--strict",
+    ]);
+    let err = stderr(&o);
+    assert!(!o.status.success(), "--strict passed: {err}");
+    assert!(
+        err.contains("--strict") && err.contains("acc_ab2R_z_mps2"),
+        "{err}"
+    );
+    assert!(!strict.join("identified.csv").exists());
+    assert!(!strict.join("summary.json").exists());
 }
