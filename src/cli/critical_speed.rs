@@ -28,11 +28,11 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use sim::scenario::{CreepLaw, Scenario};
-use sim::stability::ramp_down::{RampSettings, ramp_down};
+use sim::stability::ramp_down::{RampSettings, ramp_down_with_progress};
 use sim::stability::running_gear::running_gear;
 use sim::stability::{
     GeometryLinearisation, LinearCriticalSpeed, StabilityOptions, WheelRailLinearisation,
-    critical_speed, root_locus, root_locus_csv, running_model, speed_grid,
+    critical_speed, root_locus_csv, root_locus_with_progress, running_model, speed_grid,
 };
 
 use twin::output::write_atomically;
@@ -304,7 +304,19 @@ fn linear(a: &CriticalSpeedArgs) -> Result<Option<LinearCriticalSpeed>> {
         range.from_kmh.max(range.to_kmh) / 3.6,
     );
     let speeds = speed_grid(lo, hi, a.step_kmh / 3.6)?;
-    let locus = root_locus(&model, &speeds)?;
+    let bar = indicatif::ProgressBar::new(speeds.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "root locus [{bar:40}] {pos}/{len} speeds ({elapsed} elapsed, {eta} left)",
+        )
+        .expect("the progress template is valid")
+        .progress_chars("#>-"),
+    );
+    let locus = root_locus_with_progress(&model, &speeds, &mut |done, _| {
+        bar.set_position(done as u64)
+    });
+    bar.finish_and_clear();
+    let locus = locus?;
     let crit = critical_speed(&model, lo, hi, a.step_kmh / 3.6);
     let csv_path = a.out.join("root_locus.csv");
     write_atomically(&csv_path, |w| {
@@ -425,7 +437,21 @@ fn nonlinear(a: &CriticalSpeedArgs) -> Result<Option<f64>> {
     s.deceleration_mps2 = a.deceleration_mps2;
     s.contact = sc.contact.clone();
     let clock = std::time::Instant::now();
-    let r = match ramp_down(&s) {
+    // indicatif draws only when stderr is a terminal.
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "ramp-down [{bar:40}] {percent:>3} % of the ramp ({elapsed} elapsed, at most {eta} left)",
+        )
+        .expect("the progress template is valid")
+        .progress_chars("#>-"),
+    );
+    let ramp = ramp_down_with_progress(&s, &mut |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    });
+    bar.finish_and_clear();
+    let r = match ramp {
         Ok(r) => r,
         // The start speed is checked before the run, so a "from" error of the
         // ramp is the disturbance decaying at the start speed.

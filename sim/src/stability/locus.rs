@@ -73,13 +73,25 @@ fn check_range(from_mps: f64, to_mps: f64, step_mps: f64) -> SimResult<()> {
 
 /// The root locus on `speeds` (m/s).
 pub fn root_locus(model: &RunningModel, speeds: &[f64]) -> SimResult<Vec<LocusPoint>> {
+    root_locus_with_progress(model, speeds, &mut |_, _| {})
+}
+
+/// [`root_locus`], calling `progress(done, speeds.len())` after each speed.
+pub fn root_locus_with_progress(
+    model: &RunningModel,
+    speeds: &[f64],
+    progress: &mut dyn FnMut(usize, usize),
+) -> SimResult<Vec<LocusPoint>> {
     speeds
         .iter()
-        .map(|&v| {
-            Ok(LocusPoint {
+        .enumerate()
+        .map(|(i, &v)| {
+            let p = LocusPoint {
                 speed_mps: v,
                 modes: model.modes(v)?,
-            })
+            };
+            progress(i + 1, speeds.len());
+            Ok(p)
         })
         .collect()
 }

@@ -167,7 +167,7 @@ pub use linearisation::{
 };
 pub use locus::{
     LinearCriticalSpeed, LocusPoint, ROOT_LOCUS_HEADER, critical_speed, root_locus, root_locus_csv,
-    speed_grid,
+    root_locus_with_progress, speed_grid,
 };
 pub use model::{Mode, RunningModel};
 

@@ -211,6 +211,16 @@ pub struct CriticalSpeed {
 
 /// Runs the ramp-down method (module docs) and returns the critical speed.
 pub fn ramp_down(settings: &RampSettings) -> SimResult<CriticalSpeed> {
+    ramp_down_with_progress(settings, &mut |_, _| {})
+}
+
+/// [`ramp_down`], calling `progress(step, total_steps)` every
+/// [`RECORD_EVERY`] steps (for a progress bar; the run may end before the
+/// last step once hunting has decayed).
+pub fn ramp_down_with_progress(
+    settings: &RampSettings,
+    progress: &mut dyn FnMut(usize, usize),
+) -> SimResult<CriticalSpeed> {
     settings.validate()?;
     let mut sc = Scenario::default_scenario();
     sc.vehicle = settings.vehicle.clone();
@@ -252,6 +262,7 @@ pub fn ramp_down(settings: &RampSettings) -> SimResult<CriticalSpeed> {
         if (i + 1) % RECORD_EVERY != 0 {
             continue;
         }
+        progress(i + 1, total);
         let ts = sim.time();
         let speed = settings.speed_at(ts);
         let states = sim.body_states();
