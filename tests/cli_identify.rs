@@ -447,3 +447,90 @@ fn gcv_and_discrepancy_choose_lambda() {
         &["discrepancy principle", "--noise-pct"],
     );
 }
+
+/// The run's manifest embeds the vehicle text it was made with: editing the
+/// vehicle file afterwards does not change what `identify --run` computes,
+/// `--vehicle` with the edited file says that it differs, and an edited
+/// embedded text is refused by its hash.
+#[test]
+fn identify_uses_the_vehicle_the_run_was_made_with() {
+    let dir = scratch("embedded-vehicle");
+    std::fs::create_dir_all(&dir).unwrap();
+    let vehicle = dir.join("car.toml");
+    let text = vehicle_models::builtin::builtin_text("crh380a").unwrap();
+    std::fs::write(&vehicle, text).unwrap();
+    let scenario = sim::scenario::DEFAULT_SCENARIO
+        .replacen(
+            "vehicle = \"crh380a\"",
+            &format!("vehicle = {:?}", vehicle.display().to_string()),
+            1,
+        )
+        .replacen("duration_s = 10.0", "duration_s = 0.3", 1);
+    std::fs::write(dir.join("scenario.toml"), scenario).unwrap();
+    let run = dir.join("run");
+    let o = railtwin(&[
+        "simulate",
+        "--scenario",
+        dir.join("scenario.toml").to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let identified = |out: &str, extra: &[&str]| {
+        let out = dir.join(out);
+        let mut args = vec![
+            "identify",
+            "--run",
+            run.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--lambda",
+            "1",
+        ];
+        args.extend_from_slice(extra);
+        let o = railtwin(&args);
+        (
+            o.status.success(),
+            stderr(&o),
+            std::fs::read(out.join("identified.csv")).ok(),
+        )
+    };
+    let (ok, err, before) = identified("id-before", &[]);
+    assert!(ok, "{err}");
+    assert!(err.contains("the parameter set embedded in"), "{err}");
+    // the car body 10 % heavier in the file
+    std::fs::write(
+        &vehicle,
+        text.replacen("mass = 43862.5", "mass = 48248.75", 1),
+    )
+    .unwrap();
+    let (ok, err, after) = identified("id-after", &[]);
+    assert!(ok, "{err}");
+    assert_eq!(before, after, "the edited file changed the identification");
+    let (ok, err, edited) = identified("id-edited", &["--vehicle", vehicle.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(
+        err.contains("the run was made with another parameter set"),
+        "{err}"
+    );
+    assert_ne!(before, edited);
+    // the summary names the run and the vehicle by their hashes
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("id-after").join("summary.json")).unwrap(),
+    )
+    .unwrap();
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(summary["run_sha256"], manifest["run_sha256"]);
+    assert_eq!(
+        summary["vehicle_sha256"],
+        manifest["vehicle_parameters"]["sha256"]
+    );
+    // an edited embedded text is refused
+    let mut m = manifest.clone();
+    m["vehicle_parameters"]["toml"] = text.replacen("mass = 43862.5", "mass = 1.0", 1).into();
+    std::fs::write(run.join("manifest.json"), m.to_string()).unwrap();
+    let (ok, err, _) = identified("id-tampered", &[]);
+    assert!(!ok);
+    assert!(err.contains("was edited"), "{err}");
+}

@@ -414,3 +414,29 @@ fn empty_truth_fields_are_read_as_undefined() {
     std::fs::write(&p, lines.join("\n") + "\n").unwrap();
     assert_eq!(run_report(dir.path()), full);
 }
+
+/// An identification of another run (its `run_sha256` differs from the
+/// manifest's) is refused before a page is drawn; the same hash passes.
+#[test]
+fn truth_and_identification_of_different_runs_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut summary = fabricate(dir.path(), true);
+    let manifest_path = dir.path().join("manifest.json");
+    let mut manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&manifest_path).unwrap()).unwrap();
+    manifest["run_sha256"] = "a".repeat(64).into();
+    std::fs::write(&manifest_path, manifest.to_string()).unwrap();
+    summary["run_sha256"] = "b".repeat(64).into();
+    std::fs::write(dir.path().join("summary.json"), summary.to_string()).unwrap();
+    let o = railtwin(&["report", "--run", dir.path().to_str().unwrap()]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("not of one run") && e.contains("bbbbbbbbbbbb"),
+        "{e}"
+    );
+    assert!(!dir.path().join("report.html").exists());
+    summary["run_sha256"] = "a".repeat(64).into();
+    std::fs::write(dir.path().join("summary.json"), summary.to_string()).unwrap();
+    run_report(dir.path());
+}

@@ -31,6 +31,7 @@ use twin::identify::{
     IdentifySettings, LambdaChoice, MethodName, SensorItem, SensorList, build_twin, identify,
 };
 use twin::output::write_atomically;
+use twin::provenance::VehicleParameters;
 use twin::records::{Record, SensorRecord};
 use twin::results::{
     channels_json, identification_json, lambda_choice_name, safety_quotients, score_forces,
@@ -146,13 +147,52 @@ fn settings_of(a: &IdentifyArgs, sensors: SensorList) -> IdentifySettings {
 
 /// `identify --run DIR`: a simulator run folder.
 fn identify_run(a: &IdentifyArgs, run: &Path) -> Result<()> {
-    let manifest = read_manifest(&run.join("manifest.json"))?;
-    let vehicle_name = a
-        .vehicle
-        .clone()
-        .unwrap_or_else(|| manifest.scenario.vehicle.clone());
-    let vehicle = vehicle_models::builtin::load(&vehicle_name)
-        .with_context(|| format!("vehicle {vehicle_name:?}"))?;
+    let manifest_path = run.join("manifest.json");
+    let manifest = read_manifest(&manifest_path)?;
+    let what = manifest_path.display().to_string();
+    let embedded = VehicleParameters::from_manifest(&manifest.json, &what)?;
+    // The vehicle: --vehicle, else the parameter set embedded in the run's
+    // manifest (what the run was made with), else the name it gives.
+    let (vehicle_name, vehicle, vehicle_sha256) = match (&a.vehicle, &embedded) {
+        (Some(v), emb) => {
+            let p = VehicleParameters::of(v).with_context(|| format!("--vehicle {v:?}"))?;
+            let vehicle = p.vehicle(&format!("--vehicle {v:?}"))?;
+            match emb {
+                Some(e) if e.sha256 != p.sha256 => eprintln!(
+                    "note: vehicle {v:?} from --vehicle (sha256 {}); the run was made with another parameter set ({}, sha256 {})",
+                    short(&p.sha256),
+                    e.source,
+                    short(&e.sha256)
+                ),
+                _ => eprintln!(
+                    "vehicle: {v:?} from --vehicle (sha256 {})",
+                    short(&p.sha256)
+                ),
+            }
+            (v.clone(), vehicle, p.sha256)
+        }
+        (None, Some(e)) => {
+            eprintln!(
+                "vehicle: the parameter set embedded in {what} ({}, sha256 {})",
+                e.source,
+                short(&e.sha256)
+            );
+            (
+                manifest.scenario.vehicle.clone(),
+                e.vehicle(&what)?,
+                e.sha256.clone(),
+            )
+        }
+        (None, None) => {
+            let v = manifest.scenario.vehicle.clone();
+            let p = VehicleParameters::of(&v).with_context(|| format!("vehicle {v:?}"))?;
+            eprintln!(
+                "note: {what} embeds no vehicle parameters; vehicle {v:?} is read as it is now (sha256 {})",
+                short(&p.sha256)
+            );
+            (v.clone(), p.vehicle(&v)?, p.sha256)
+        }
+    };
     let sensors_path = run.join(&a.sensors_csv);
     let record = SensorRecord::from_table(read_table(&sensors_path, false)?)?;
     let dt = record.dt_s;
@@ -179,6 +219,8 @@ fn identify_run(a: &IdentifyArgs, run: &Path) -> Result<()> {
         "run": run.display().to_string(),
         "sensors_file": a.sensors_csv,
         "vehicle": vehicle_name,
+        "vehicle_sha256": vehicle_sha256,
+        "run_sha256": manifest.json.get("run_sha256").cloned().unwrap_or(serde_json::Value::Null),
     });
     let truth_path = run.join("truth.csv");
     let truth = if truth_path.exists() {
@@ -428,4 +470,9 @@ fn parse_dummy_std(s: &str) -> Result<DummyStd> {
             "--dummy-std {s:?}: expected `none` or a finite σ > 0 (m for displacements, rad for angles)"
         ),
     }
+}
+
+/// The first 12 hex digits of a hash, for messages.
+fn short(sha256: &str) -> &str {
+    sha256.get(..12).unwrap_or(sha256)
 }

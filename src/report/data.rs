@@ -89,6 +89,9 @@ pub struct Summary {
     /// Timings of the phases, s.
     #[serde(default)]
     pub timings_s: serde_json::Map<String, serde_json::Value>,
+    /// The identity of the run identified (`twin::provenance`).
+    #[serde(default)]
+    pub run_sha256: Option<String>,
 }
 
 /// Reads and parses a JSON file into `T`, naming the file on error.
@@ -156,6 +159,17 @@ impl Run {
         }
         let summary: Summary = read_json(&dir.join("summary.json"))?;
         let manifest = read_manifest(&dir.join("manifest.json"))?;
+        let of_run = manifest.json.get("run_sha256").and_then(|v| v.as_str());
+        if let (Some(id), Some(run)) = (summary.run_sha256.as_deref(), of_run) {
+            if id != run {
+                bail!(
+                    "run folder {}: summary.json is the identification of run {} but manifest.json describes run {} (run_sha256): truth, sensors and identification are not of one run; run closed-loop again into an empty folder",
+                    dir.display(),
+                    id.get(..12).unwrap_or(id),
+                    run.get(..12).unwrap_or(run)
+                );
+            }
+        }
         let truth = read_table(&dir.join("truth.csv"), true)?;
         let identified = read_table(&dir.join("identified.csv"), true)?;
         let lcurve = read_named_columns(&dir.join("lcurve.csv"))?;

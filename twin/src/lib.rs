@@ -45,6 +45,7 @@ pub mod inverse_model;
 pub mod ladder;
 pub mod linearization;
 pub mod output;
+pub mod provenance;
 pub mod records;
 pub mod results;
 pub mod run_folder;

@@ -125,6 +125,9 @@ pub fn write_manifest(
         "trimmed_end_samples": trimmed,
         "trimmed_end_s": trimmed as f64 / sc.output_rate_hz,
     });
+    for (k, v) in crate::provenance::manifest_entries(sc)? {
+        manifest[k] = v;
+    }
     for (k, v) in extra {
         manifest[*k] = v.clone();
     }

@@ -45,6 +45,25 @@ pub fn load_builtin(name: &str) -> Result<Vehicle> {
     Vehicle::from_toml_str(text, &format!("built-in vehicle {name:?}"))
 }
 
+/// The TOML text that [`load`] parses for `name_or_path` (a built-in's
+/// embedded file or the file's contents, at most
+/// [`crate::schema::MAX_VEHICLE_FILE_BYTES`]), with the name errors use.
+pub fn source_text(name_or_path: &str) -> Result<(String, String)> {
+    if let Some(t) = builtin_text(name_or_path) {
+        return Ok((format!("built-in vehicle {name_or_path:?}"), t.to_string()));
+    }
+    let path = std::path::Path::new(name_or_path);
+    if !path.exists() {
+        return Err(VehicleError::UnknownVehicle {
+            name: name_or_path.to_string(),
+            also: ", and not an existing file either".to_string(),
+            available: builtin_names().join(", "),
+        });
+    }
+    let text = crate::schema::read_vehicle_file(path)?;
+    Ok((path.display().to_string(), text))
+}
+
 /// Loads a built-in vehicle by name, or else a vehicle file by path.
 pub fn load(name_or_path: &str) -> Result<Vehicle> {
     if builtin_text(name_or_path).is_some() {

@@ -42,3 +42,4 @@ pub use force_law::DamperLaw;
 pub use types::{
     Axis, Body, BodyKind, DeadLoad, Element, Sensor, SensorGroup, Vehicle, WheelsetGeometry,
 };
+pub use validation::{MAX_VEHICLE_FILE_BYTES, read_vehicle_file};

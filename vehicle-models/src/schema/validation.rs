@@ -71,30 +71,7 @@ impl Vehicle {
     /// Reads, parses and validates a vehicle file of at most
     /// [`MAX_VEHICLE_FILE_BYTES`] (so `/dev/zero` is an error, not an endless read).
     pub fn from_file(path: &std::path::Path) -> Result<Vehicle> {
-        use std::io::Read;
-        let io = |e: std::io::Error| VehicleError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        };
-        let mut bytes = Vec::new();
-        std::fs::File::open(path)
-            .map_err(io)?
-            .take(MAX_VEHICLE_FILE_BYTES + 1)
-            .read_to_end(&mut bytes)
-            .map_err(io)?;
-        if bytes.len() as u64 > MAX_VEHICLE_FILE_BYTES {
-            return Err(VehicleError::Io {
-                path: path.display().to_string(),
-                message: format!(
-                    "larger than {} MiB, the limit for a vehicle file",
-                    MAX_VEHICLE_FILE_BYTES >> 20
-                ),
-            });
-        }
-        let text = String::from_utf8(bytes).map_err(|e| VehicleError::Io {
-            path: path.display().to_string(),
-            message: format!("not UTF-8 text ({e})"),
-        })?;
+        let text = read_vehicle_file(path)?;
         Vehicle::from_toml_str(&text, &path.display().to_string())
     }
 
@@ -473,4 +450,34 @@ impl Vehicle {
         }
         Ok(())
     }
+}
+
+/// The text of a vehicle file of at most [`MAX_VEHICLE_FILE_BYTES`] (so
+/// `/dev/zero` is an error, not an endless read), UTF-8.
+pub fn read_vehicle_file(path: &std::path::Path) -> Result<String> {
+    use std::io::Read;
+    let io = |e: std::io::Error| VehicleError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .map_err(io)?
+        .take(MAX_VEHICLE_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_VEHICLE_FILE_BYTES {
+        return Err(VehicleError::Io {
+            path: path.display().to_string(),
+            message: format!(
+                "larger than {} MiB, the limit for a vehicle file",
+                MAX_VEHICLE_FILE_BYTES >> 20
+            ),
+        });
+    }
+    let text = String::from_utf8(bytes).map_err(|e| VehicleError::Io {
+        path: path.display().to_string(),
+        message: format!("not UTF-8 text ({e})"),
+    })?;
+    Ok(text)
 }

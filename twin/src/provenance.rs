@@ -1,0 +1,150 @@
+//! What a run was made with, carried in its manifest so that its results can
+//! be reproduced and checked later whatever happens to the files it named:
+//!
+//! * `vehicle_parameters`: the vehicle's TOML text as it was read (a built-in's
+//!   embedded file or the user's file), its source and the SHA-256 of the text;
+//! * `contact_sha256`: the SHA-256 of the `[contact]` actually used (the
+//!   scenario's after any command-line override, as JSON with sorted keys);
+//! * `run_sha256`: the SHA-256 of the scenario as run (JSON with sorted keys)
+//!   followed by the vehicle's hash: the identity of the run. An
+//!   identification records the `run_sha256` of the run it identified, and
+//!   `railtwin report` refuses to draw truth, sensors and identification of
+//!   different runs on one page.
+//!
+//! SHA-256: FIPS 180-4 (the `sha2` crate), written as 64 lowercase hex digits.
+
+use anyhow::{Context, Result, bail};
+use sha2::{Digest, Sha256};
+
+use sim::scenario::Scenario;
+
+/// SHA-256 of `bytes`, lowercase hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// The vehicle parameter set of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleParameters {
+    /// Where the text came from (`built-in vehicle "crh380a"` or a path).
+    pub source: String,
+    /// The TOML text, comments included.
+    pub toml: String,
+    /// SHA-256 of `toml`.
+    pub sha256: String,
+}
+
+impl VehicleParameters {
+    /// The parameters `vehicle_models::builtin::load(name_or_path)` reads.
+    pub fn of(name_or_path: &str) -> Result<Self> {
+        let (source, toml) = vehicle_models::builtin::source_text(name_or_path)?;
+        let sha256 = sha256_hex(toml.as_bytes());
+        Ok(Self {
+            source,
+            toml,
+            sha256,
+        })
+    }
+
+    /// The manifest entry.
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "source": self.source,
+            "toml": self.toml,
+            "sha256": self.sha256,
+        })
+    }
+
+    /// The entry `vehicle_parameters` of a manifest, if it has one, with its
+    /// hash checked against its text (`what` names the manifest in errors).
+    pub fn from_manifest(json: &serde_json::Value, what: &str) -> Result<Option<Self>> {
+        let Some(v) = json.get("vehicle_parameters") else {
+            return Ok(None);
+        };
+        let field = |k: &str| -> Result<String> {
+            v.get(k)
+                .and_then(|x| x.as_str())
+                .map(str::to_string)
+                .with_context(|| format!("{what}: `vehicle_parameters.{k}` is missing or not text"))
+        };
+        let p = Self {
+            source: field("source")?,
+            toml: field("toml")?,
+            sha256: field("sha256")?,
+        };
+        let actual = sha256_hex(p.toml.as_bytes());
+        if actual != p.sha256 {
+            bail!(
+                "{what}: `vehicle_parameters.toml` does not match its `sha256` ({} recorded, {actual} computed): the manifest was edited",
+                p.sha256
+            );
+        }
+        Ok(Some(p))
+    }
+
+    /// The validated vehicle of the text.
+    pub fn vehicle(&self, what: &str) -> Result<vehicle_models::Vehicle> {
+        Ok(vehicle_models::Vehicle::from_toml_str(
+            &self.toml,
+            &format!("{what}: vehicle_parameters (from {})", self.source),
+        )?)
+    }
+}
+
+/// The manifest entries of a run of `sc`: `vehicle_parameters`,
+/// `contact_sha256`, `run_sha256`.
+pub fn manifest_entries(sc: &Scenario) -> Result<Vec<(&'static str, serde_json::Value)>> {
+    let vehicle = VehicleParameters::of(&sc.vehicle)?;
+    let contact = serde_json::to_string(&serde_json::to_value(&sc.contact)?)?;
+    Ok(vec![
+        ("contact_sha256", sha256_hex(contact.as_bytes()).into()),
+        ("run_sha256", run_sha256(sc, &vehicle.sha256).into()),
+        ("vehicle_parameters", vehicle.to_json()),
+    ])
+}
+
+/// The identity of a run of `sc` with a vehicle text of hash `vehicle_sha256`.
+pub fn run_sha256(sc: &Scenario, vehicle_sha256: &str) -> String {
+    let mut text = sc.to_json().to_string();
+    text.push('\n');
+    text.push_str(vehicle_sha256);
+    sha256_hex(text.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sha256_of_the_fips_example() {
+        // FIPS 180-4 / NIST CSRC example "abc".
+        assert_eq!(
+            sha256_hex(b"abc"),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
+    }
+
+    #[test]
+    fn an_edited_vehicle_text_is_refused_and_the_run_identity_follows_the_scenario() {
+        let sc = Scenario::default_scenario();
+        let entries = manifest_entries(&sc).unwrap();
+        let mut json = serde_json::Map::new();
+        for (k, v) in &entries {
+            json.insert(k.to_string(), v.clone());
+        }
+        let mut json = serde_json::Value::Object(json);
+        let p = VehicleParameters::from_manifest(&json, "m.json")
+            .unwrap()
+            .unwrap();
+        assert_eq!(p.vehicle("m.json").unwrap().name, "crh380a");
+        json["vehicle_parameters"]["toml"] = p.toml.replace("[[body]]", "[[body]] ").into();
+        let e = VehicleParameters::from_manifest(&json, "m.json").unwrap_err();
+        assert!(e.to_string().contains("was edited"), "{e}");
+        let mut other = sc.clone();
+        other.speed_mps += 1.0;
+        assert_ne!(run_sha256(&sc, &p.sha256), run_sha256(&other, &p.sha256));
+    }
+}
