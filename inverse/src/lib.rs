@@ -47,6 +47,7 @@ pub mod kalman;
 mod matmul;
 pub mod model;
 pub mod problem;
+pub mod progress;
 pub mod regularization;
 pub mod solver;
 mod tikhonov;

@@ -220,7 +220,7 @@ fn solve_dp_combos(
 ) -> Result<(Solution, Option<DMatrix<f64>>)> {
     let bw = backward(lq, opts.sigma, steady)?;
     let (z1, p1, prior) = initial_state(lq, &bw);
-    let (zs, fs, cost) = forward(lq, &bw, &z1, prior);
+    let (zs, fs, cost) = forward(lq, &bw, &z1, prior)?;
     let value = z1.dot(&(&bw.r1 * &z1)) + z1.dot(&bw.s1) + bw.q1 + prior;
     let (sigma, trace, csig) = if opts.sigma {
         let (s, t, c) = covariance(lq, &bw, &p1, combos)?;

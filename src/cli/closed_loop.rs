@@ -142,7 +142,7 @@ pub fn run(a: ClosedLoopArgs) -> Result<()> {
         noise_pct: a.noise_pct,
         seed: a.seed,
     };
-    let o = run_and_write(&s, &out)?;
+    let o = super::solver_progress::with_solver_bar(|| run_and_write(&s, &out))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&o.summary)?);
     } else {

@@ -172,7 +172,7 @@ fn identify_run(a: &IdentifyArgs, run: &Path) -> Result<()> {
         estimate.bytes,
         a.max_memory_gb,
     )?;
-    let id = identify(&vehicle, &record, &settings)?;
+    let id = super::solver_progress::with_solver_bar(|| identify(&vehicle, &record, &settings))?;
     let out = a.out.clone().unwrap_or_else(|| run.to_path_buf());
     let mut summary = serde_json::json!({
         "railtwin_version": env!("CARGO_PKG_VERSION"),
@@ -294,7 +294,9 @@ fn identify_data(a: &IdentifyArgs, data: &Path) -> Result<()> {
     };
     let mut settings = settings_of(a, sensors);
     settings.high_pass = field.high_pass.clone();
-    let id = identify(&vehicle, &SensorRecord(record), &settings)?;
+    let id = super::solver_progress::with_solver_bar(|| {
+        identify(&vehicle, &SensorRecord(record), &settings)
+    })?;
     let truth = match &a.truth {
         Some(p) => Some(Record::from_table(read_table(p, true)?)?),
         None => None,

@@ -21,6 +21,7 @@ pub mod model;
 pub mod profile;
 pub mod report;
 pub mod simulate;
+pub mod solver_progress;
 pub mod sweep;
 pub mod track;
 pub mod track_receptance;

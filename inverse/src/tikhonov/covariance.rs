@@ -11,7 +11,7 @@
 
 use nalgebra::DMatrix;
 
-use super::riccati::Backward;
+use super::riccati::{Backward, Gains};
 use super::{Lq, symmetrize_into};
 use crate::error::{InverseError, Result};
 use crate::matmul::{gemm, mat, mat_mut};
@@ -22,7 +22,8 @@ use crate::matmul::{gemm, mat, mat_mut};
 /// coordinates) also the standard deviation of each combination `E z_n + F f_n`
 /// (q x N): `Var = diag(E P Eᵀ − E P Kᵀ Fᵀ − F K P Eᵀ + F Cov f Fᵀ)`, since
 /// `f_n | z_n ~ N(k_n − K_n z_n, W_n⁻¹)` gives `Cov(z_n, f_n) = −P_n K_nᵀ`.
-/// Needs the W_n⁻¹ of the backward pass.
+/// Needs the W_n⁻¹ of the backward pass (kept, or recomputed from its
+/// checkpoints, [`Gains`]).
 pub(crate) fn covariance(
     lq: &Lq,
     bw: &Backward,
@@ -49,9 +50,12 @@ pub(crate) fn covariance(
     let mut ep = DMatrix::zeros(q, nz); // E P
     let mut fk = DMatrix::zeros(q, nz); // F K P
     let mut fc = DMatrix::zeros(q, m); // F Cov f
+    let mut gs = Gains::new(lq, bw);
     for n in 0..nn {
-        let k = bw.gain(lq, n);
-        let wi = bw.winv(lq, n).ok_or_else(|| InverseError::Invalid {
+        crate::progress::report(crate::progress::Pass::Covariance, n + 1, nn);
+        gs.load(n)?;
+        let k = gs.gain(n);
+        let wi = gs.winv(n).ok_or_else(|| InverseError::Invalid {
             field: "covariance".into(),
             reason: "backward pass was run without W⁻¹ storage".into(),
         })?;

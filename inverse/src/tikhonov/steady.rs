@@ -472,7 +472,7 @@ mod tests {
     fn dp_solution(lq: &Lq) -> (DMatrix<f64>, DMatrix<f64>, f64) {
         let bw = backward(lq, false, None).unwrap();
         let (z1, _, prior) = initial_state(lq, &bw);
-        let (zs, fs, _) = forward(lq, &bw, &z1, prior);
+        let (zs, fs, _) = forward(lq, &bw, &z1, prior).unwrap();
         (zs, fs, prior)
     }
 

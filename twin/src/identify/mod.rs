@@ -231,6 +231,8 @@ pub(crate) fn identify_white(
     let t0 = Instant::now();
     let id1 = identify_once(vehicle, sensors, &first)?;
     let sigma_v = damper_velocity_std(vehicle, settings.dofs, &id1.states)?;
+    // the first pass's records are not needed past σ_v
+    drop(id1);
     let (linear, changed) = linearized_vehicle(vehicle, &sigma_v);
     let t_first = t0.elapsed().as_secs_f64();
     let mut id = identify_once(&linear, sensors, settings)?;
