@@ -9,7 +9,7 @@ use crate::error::Result;
 use crate::problem::Problem;
 pub use crate::tikhonov::CostTerms;
 use crate::tikhonov::Lq;
-use crate::tikhonov::covariance::covariance;
+use crate::tikhonov::covariance::{covariance, forward_and_covariance};
 use crate::tikhonov::dare::steady_dare;
 use crate::tikhonov::riccati::{SteadyTarget, backward, forward, initial_state};
 use crate::tikhonov::steady::{SteadySweep, steady_refined};
@@ -220,14 +220,19 @@ fn solve_dp_combos(
 ) -> Result<(Solution, Option<DMatrix<f64>>)> {
     let bw = backward(lq, opts.sigma, steady)?;
     let (z1, p1, prior) = initial_state(lq, &bw);
-    let (zs, fs, cost) = forward(lq, &bw, &z1, prior)?;
-    let value = z1.dot(&(&bw.r1 * &z1)) + z1.dot(&bw.s1) + bw.q1 + prior;
-    let (sigma, trace, csig) = if opts.sigma {
+    let value_of = |z1: &nalgebra::DVector<f64>| z1.dot(&(&bw.r1 * z1)) + z1.dot(&bw.s1) + bw.q1;
+    let ((zs, fs, cost), (sigma, trace, csig)) = if opts.sigma && bw.checkpoints.is_some() {
+        // one sweep over the recomputed blocks for both passes
+        let (fw, (s, t, c)) = forward_and_covariance(lq, &bw, &z1, prior, &p1, combos)?;
+        (fw, (Some(s), Some(t), c))
+    } else if opts.sigma {
+        let fw = forward(lq, &bw, &z1, prior)?;
         let (s, t, c) = covariance(lq, &bw, &p1, combos)?;
-        (Some(s), Some(t), c)
+        (fw, (Some(s), Some(t), c))
     } else {
-        (None, None, None)
+        (forward(lq, &bw, &z1, prior)?, (None, None, None))
     };
+    let value = value_of(&z1) + prior;
     let mut sol = assemble(problem, lq, opts.method, &zs, &fs, sigma, cost)?;
     sol.value_function = Some(value);
     sol.influence_trace = trace;

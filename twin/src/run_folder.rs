@@ -357,23 +357,59 @@ fn read_csv(
     time_first: bool,
     allow_empty: bool,
 ) -> Result<(Vec<String>, Vec<Vec<f64>>), RunFolderError> {
-    use track_data::input_file::{MAX_CSV_BYTES, read_text_capped};
-    let text = read_text_capped(path, MAX_CSV_BYTES).map_err(|e| RunFolderError::Io {
+    use std::io::{BufRead, Read};
+    use track_data::input_file::MAX_CSV_BYTES;
+    // read line by line (a record is not held as text as well as numbers)
+    let io_err = |message: String| RunFolderError::Io {
         path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
+        message,
+    };
+    let file = std::fs::File::open(path).map_err(|e| io_err(e.to_string()))?;
+    let mut reader = std::io::BufReader::new(file.take(MAX_CSV_BYTES.saturating_add(1)));
+    let mut consumed: u64 = 0;
+    let mut buf = String::new();
+    // the next line without its end (`\n` or `\r\n`), or None at the end of the file
+    let mut next_line = |buf: &mut String| -> Result<bool, RunFolderError> {
+        buf.clear();
+        let n = reader.read_line(buf).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::InvalidData {
+                io_err(format!("not UTF-8 text ({e})"))
+            } else {
+                io_err(e.to_string())
+            }
+        })?;
+        consumed += n as u64;
+        if consumed > MAX_CSV_BYTES {
+            return Err(io_err(format!(
+                "larger than {} MiB, the limit for this kind of file",
+                MAX_CSV_BYTES >> 20
+            )));
+        }
+        if n == 0 {
+            return Ok(false);
+        }
+        if buf.ends_with('\n') {
+            buf.pop();
+            if buf.ends_with('\r') {
+                buf.pop();
+            }
+        }
+        Ok(true)
+    };
     let bad = |line: usize, column: Option<String>, message: String| RunFolderError::Bad {
         path: path.to_path_buf(),
         line,
         column,
         message,
     };
-    let mut lines = text.lines().enumerate();
+    let mut line_no = 0usize;
     let header = loop {
-        match lines.next() {
-            None => return Err(bad(1, None, "empty file; a header line is expected".into())),
-            Some((_, l)) if l.trim().is_empty() => continue,
-            Some((i, l)) => break (i, l),
+        if !next_line(&mut buf)? {
+            return Err(bad(1, None, "empty file; a header line is expected".into()));
+        }
+        line_no += 1;
+        if !buf.trim().is_empty() {
+            break (line_no - 1, buf.clone());
         }
     };
     let names: Vec<String> = header.1.split(',').map(|s| s.trim().to_string()).collect();
@@ -401,7 +437,9 @@ fn read_csv(
         }
     }
     let mut columns = vec![Vec::new(); names.len()];
-    for (i, l) in lines {
+    while next_line(&mut buf)? {
+        let (i, l) = (line_no, buf.as_str());
+        line_no += 1;
         if l.trim().is_empty() {
             continue;
         }

@@ -573,6 +573,19 @@ pub(crate) fn forward(
     z1: &DVector<f64>,
     prior: f64,
 ) -> Result<(DMatrix<f64>, DMatrix<f64>, CostTerms)> {
+    forward_hooked(lq, bw, z1, prior, &mut |_, _| Ok(()))
+}
+
+/// [`forward`], calling `hook(n, gains)` at every step n solved with the
+/// time-varying gains (n ≥ switch) after its gains are loaded: the covariance
+/// pass runs there on the same recomputed block ([`super::covariance`]).
+pub(crate) fn forward_hooked(
+    lq: &Lq,
+    bw: &Backward,
+    z1: &DVector<f64>,
+    prior: f64,
+    hook: &mut dyn FnMut(usize, &Gains) -> Result<()>,
+) -> Result<(DMatrix<f64>, DMatrix<f64>, CostTerms)> {
     let (nz, m, nn) = (lq.nz, lq.m, lq.n_steps);
     let mut zs = DMatrix::zeros(nz, nn);
     let mut fs = DMatrix::zeros(m, nn);
@@ -596,6 +609,7 @@ pub(crate) fn forward(
     for n in start..nn {
         progress::report(Pass::Forward, n + 1, nn);
         gs.load(n)?;
+        hook(n, &gs)?;
         let k = gs.gain(n);
         f.as_mut_slice().copy_from_slice(gs.kvec(n));
         f.gemv(-1.0, &k, &z, 1.0);
@@ -611,7 +625,7 @@ pub(crate) fn forward(
 
 #[cfg(test)]
 mod tests {
-    use super::super::covariance::covariance;
+    use super::super::covariance::{covariance, forward_and_covariance};
     use super::*;
     use crate::problem::Problem;
 
@@ -680,7 +694,8 @@ mod tests {
     /// whole-record solve that stores every step's gains bit for bit —
     /// forces, states, cost, σ, influence trace, R_1, S_1, q_1 — for blocks
     /// of 1, 7 (3000 = 428·7 + 4: a short last block), 64, the default and
-    /// longer than the record, with a given and a free initial state.
+    /// longer than the record, with a given and a free initial state; also
+    /// with the forward and covariance passes in one sweep.
     #[test]
     fn checkpointed_exact_pass_equals_the_whole_record_solve() {
         let nn = 3000;
@@ -718,6 +733,19 @@ mod tests {
                     "σ, block {block}"
                 );
                 assert_eq!(tracec.to_bits(), trace.to_bits());
+                // and in one sweep over the blocks
+                let ((zsj, fsj, _), (sigj, tracej, _)) =
+                    forward_and_covariance(&lq, &bw, &z1c, priorc, &p1c, None).unwrap();
+                assert!(
+                    bits_equal(fsj.as_slice(), fs.as_slice()),
+                    "joint sweep forces"
+                );
+                assert!(
+                    bits_equal(zsj.as_slice(), zs.as_slice()),
+                    "joint sweep states"
+                );
+                assert!(bits_equal(sigj.as_slice(), sig.as_slice()), "joint sweep σ");
+                assert_eq!(tracej.to_bits(), trace.to_bits());
             }
             // the default exact pass is the checkpointed one
             let bw = backward(&lq, true, None).unwrap();

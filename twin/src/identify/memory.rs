@@ -5,8 +5,11 @@
 //! * the record and the results: y (p × N), the identified forces, their σ and
 //!   the reconstruction (m, m, p × N), the states (n × N), each about twice
 //!   (problem and its λ-search window, solution and its assembly): 2·(2p + 2m + n)·N;
-//! * `dp`, `dp-steady`, `gdf`: the backward sweep's gains and weight inverses
-//!   (m·n + m² per sample, `inverse::tikhonov::riccati`);
+//! * `dp`: the exact pass's checkpoints and one block of recomputed gains,
+//!   2·√(N·(n² + n)·(m·n + m² + m)) (`inverse::tikhonov::riccati`, "Storage"):
+//!   it grows with √N, 75 MB for an hour at 2 kHz with the `paper27` twin;
+//! * `dp-steady`, `gdf`: the backward sweep's gains and weight inverses
+//!   (m·n + m² per sample);
 //! * `akf`: the augmented filter's predicted covariances ((n + m)² per sample,
 //!   `inverse::kalman`);
 //! * `fixed-lag`: the window matrices of every lag step (n² + m·n + 2m² per
@@ -64,7 +67,8 @@ pub fn estimated_values(
     );
     let record = 2.0 * (2.0 * p + 2.0 * m + n) * nn;
     let per_sample = match method {
-        MethodName::Dp | MethodName::DpSteady | MethodName::Gdf => m * n + m * m,
+        MethodName::Dp => 0.0,
+        MethodName::DpSteady | MethodName::Gdf => m * n + m * m,
         MethodName::Akf => (n + m) * (n + m),
         MethodName::FixedLag => 0.0,
     };
@@ -73,7 +77,12 @@ pub fn estimated_values(
     } else {
         0.0
     };
-    record + per_sample * nn + window
+    let checkpoints = if method == MethodName::Dp {
+        2.0 * (nn * (n * n + n) * (m * n + m * m + m)).sqrt()
+    } else {
+        0.0
+    };
+    record + per_sample * nn + window + checkpoints
 }
 
 /// The memory [`super::identify`] needs for `samples` samples at `dt_s` with
@@ -114,8 +123,16 @@ mod tests {
     #[test]
     fn the_estimate_grows_with_samples_and_lag_as_the_arrays_do() {
         let s = (54, 8, 30);
-        let a = estimated_values(MethodName::Dp, s, 1000, 0);
-        assert_eq!(estimated_values(MethodName::Dp, s, 2000, 0), 2.0 * a);
+        let a = estimated_values(MethodName::DpSteady, s, 1000, 0);
+        assert_eq!(estimated_values(MethodName::DpSteady, s, 2000, 0), 2.0 * a);
+        // dp: the record arrays grow with N, the checkpoints with √N
+        let d1 = estimated_values(MethodName::Dp, s, 10_000, 0);
+        let d4 = estimated_values(MethodName::Dp, s, 40_000, 0);
+        let record = 2.0 * (2.0 * 30.0 + 2.0 * 8.0 + 54.0);
+        let ck = 2.0 * ((54.0 * 54.0 + 54.0) * (8.0 * 54.0 + 64.0 + 8.0) * 10_000.0f64).sqrt();
+        assert!((d1 - (record * 10_000.0 + ck)).abs() <= 1e-9 * d1);
+        assert!((d4 - (record * 40_000.0 + 2.0 * ck)).abs() <= 1e-9 * d4);
+        assert!(d1 < a * 10.0, "dp stores no gains per sample");
         let f0 = estimated_values(MethodName::FixedLag, s, 1000, 0);
         let f1 = estimated_values(MethodName::FixedLag, s, 1000, 100);
         assert_eq!(f1 - f0, 100.0 * (54.0 * 54.0 + 8.0 * 54.0 + 2.0 * 64.0));
