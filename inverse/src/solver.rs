@@ -18,7 +18,9 @@ use crate::tikhonov::steady::{SteadySweep, steady_refined};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Method {
     /// Exact Tikhonov solution by the backward Riccati-type recursion and the
-    /// forward pass (O(N n³)).
+    /// forward pass (O(N n³) time; the gains are not stored per step but
+    /// recomputed block by block from checkpoints, O(√N) memory for them,
+    /// bit-identical to storing them: `tikhonov::riccati`, "Storage").
     Dp,
     /// Same cost, same exact solution, with the steady-state gains K∞ over the
     /// whole record: the finite record's terminal condition is restored by a

@@ -24,12 +24,16 @@
 //! ones bit for bit and the solution is that of the whole-record recursion
 //! exactly. With B = ⌈√(N·(nz² + nz)/(m·nz + m² + m))⌉ ([`checkpoint_block`])
 //! the checkpoints and one block's gains take about 2·√(N·(nz² + nz)·(m·nz +
-//! m² + m)) values: 75 MB for the hour above. The price is the matrix part of
-//! the recursion once more per pass that reads the gains (forward, and
-//! covariance with σ). Griewank & Walther 2000, "Algorithm 799: revolve",
-//! ACM TOMS 26(1):19–45, for checkpointing of reversed recursions; with one
-//! level of checkpoints as here, memory O(√N) for twice (three times) the
-//! backward work.
+//! m² + m)) values: 73 MB for the hour above. The price is the matrix part of
+//! the recursion once more: with σ the forward and covariance passes run in
+//! one sweep over the recomputed blocks
+//! ([`super::covariance::forward_and_covariance`]). `docs/inverse.md §1.8`;
+//! Griewank & Walther 2000, "Algorithm 799: revolve", ACM TOMS 26(1):19–45,
+//! for checkpointing of reversed recursions (one level of checkpoints here:
+//! memory O(√N) for twice the backward work). The gains do not reach a
+//! bit-exact fixed point on the `paper27` twin (their step-to-step change
+//! stalls at a rounding floor of ~1e-14), so freezing them would not give the
+//! exact recursion's result.
 //!
 //! Units: scaled variables ([`super`] § Units).
 

@@ -7,7 +7,7 @@
 //!   (problem and its λ-search window, solution and its assembly): 2·(2p + 2m + n)·N;
 //! * `dp`: the exact pass's checkpoints and one block of recomputed gains,
 //!   2·√(N·(n² + n)·(m·n + m² + m)) (`inverse::tikhonov::riccati`, "Storage"):
-//!   it grows with √N, 75 MB for an hour at 2 kHz with the `paper27` twin;
+//!   it grows with √N, 73 MB for an hour at 2 kHz with the `paper27` twin;
 //! * `dp-steady`, `gdf`: the backward sweep's gains and weight inverses
 //!   (m·n + m² per sample);
 //! * `akf`: the augmented filter's predicted covariances ((n + m)² per sample,
