@@ -3,8 +3,12 @@
 //! and the record's N samples. Counted in f64 values (8 bytes):
 //!
 //! * the record and the results: y (p × N), the identified forces, their σ and
-//!   the reconstruction (m, m, p × N), the states (n × N), each about twice
-//!   (problem and its λ-search window, solution and its assembly): 2·(2p + 2m + n)·N;
+//!   the reconstruction (m, m, p × N), the states (n × N), each about four
+//!   times (the record as read, the problem and the solver's scaled data
+//!   vectors; the solution, its assembly, the reconstruction of every output
+//!   with its σ and the output tables): 4·(2p + 2m + n)·N. Measured with `dp`
+//!   on the `paper27` twin (n = 58, m = 12, p = 24) at 2 kHz: 3.6–4.1 kB per
+//!   sample (README, "Benchmarks"), this count 4.2 kB;
 //! * `dp`: the exact pass's checkpoints and one block of recomputed gains,
 //!   2·√(N·(n² + n)·(m·n + m² + m)) (`inverse::tikhonov::riccati`, "Storage"):
 //!   it grows with √N, 73 MB for an hour at 2 kHz with the `paper27` twin;
@@ -65,7 +69,7 @@ pub fn estimated_values(
         samples as f64,
         lag_steps as f64,
     );
-    let record = 2.0 * (2.0 * p + 2.0 * m + n) * nn;
+    let record = 4.0 * (2.0 * p + 2.0 * m + n) * nn;
     let per_sample = match method {
         MethodName::Dp => 0.0,
         MethodName::DpSteady | MethodName::Gdf => m * n + m * m,
@@ -128,7 +132,7 @@ mod tests {
         // dp: the record arrays grow with N, the checkpoints with √N
         let d1 = estimated_values(MethodName::Dp, s, 10_000, 0);
         let d4 = estimated_values(MethodName::Dp, s, 40_000, 0);
-        let record = 2.0 * (2.0 * 30.0 + 2.0 * 8.0 + 54.0);
+        let record = 4.0 * (2.0 * 30.0 + 2.0 * 8.0 + 54.0);
         let ck = 2.0 * ((54.0 * 54.0 + 54.0) * (8.0 * 54.0 + 64.0 + 8.0) * 10_000.0f64).sqrt();
         assert!((d1 - (record * 10_000.0 + ck)).abs() <= 1e-9 * d1);
         assert!((d4 - (record * 40_000.0 + 2.0 * ck)).abs() <= 1e-9 * d4);
