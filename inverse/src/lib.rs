@@ -48,6 +48,7 @@ mod matmul;
 pub mod model;
 pub mod problem;
 pub mod problem_import;
+pub mod progress;
 pub mod regularization;
 pub mod solver;
 mod tikhonov;
