@@ -12,6 +12,7 @@ pub mod cli;
 pub mod demos;
 pub mod memory_budget;
 pub mod process;
+pub mod progress_bar;
 pub mod report;
 pub mod streamed_run;
 pub mod sweep;

@@ -304,13 +304,9 @@ fn linear(a: &CriticalSpeedArgs) -> Result<Option<LinearCriticalSpeed>> {
         range.from_kmh.max(range.to_kmh) / 3.6,
     );
     let speeds = speed_grid(lo, hi, a.step_kmh / 3.6)?;
-    let bar = indicatif::ProgressBar::new(speeds.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "root locus [{bar:40}] {pos}/{len} speeds ({elapsed} elapsed, {eta} left)",
-        )
-        .expect("the progress template is valid")
-        .progress_chars("#>-"),
+    let bar = crate::progress_bar::progress_bar(
+        speeds.len() as u64,
+        "root locus [{bar:40}] {pos}/{len} speeds ({elapsed} elapsed, {eta} left)",
     );
     let locus = root_locus_with_progress(&model, &speeds, &mut |done, _| {
         bar.set_position(done as u64)
@@ -437,14 +433,9 @@ fn nonlinear(a: &CriticalSpeedArgs) -> Result<Option<f64>> {
     s.deceleration_mps2 = a.deceleration_mps2;
     s.contact = sc.contact.clone();
     let clock = std::time::Instant::now();
-    // indicatif draws only when stderr is a terminal.
-    let bar = indicatif::ProgressBar::new(0);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "ramp-down [{bar:40}] {percent:>3} % of the ramp ({elapsed} elapsed, at most {eta} left)",
-        )
-        .expect("the progress template is valid")
-        .progress_chars("#>-"),
+    let bar = crate::progress_bar::progress_bar(
+        0,
+        "ramp-down [{bar:40}] {percent:>3} % of the ramp ({elapsed} elapsed, at most {eta} left)",
     );
     let ramp = ramp_down_with_progress(&s, &mut |done, total| {
         bar.set_length(total as u64);

@@ -73,13 +73,9 @@ pub fn run(a: ClosedLoopArgs) -> Result<()> {
         s.dofs.name(),
         s.noise_pct
     );
-    let bar = indicatif::ProgressBar::new(jobs as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "ladder [{bar:40}] {pos}/{len} rung x seed runs ({elapsed} elapsed, ETA {eta})",
-        )
-        .expect("the progress template is valid")
-        .progress_chars("#>-"),
+    let bar = crate::progress_bar::progress_bar(
+        jobs as u64,
+        "ladder [{bar:40}] {pos}/{len} rung x seed runs ({elapsed} elapsed, ETA {eta})",
     );
     bar.tick();
     let o = run_ladder(&s, &|done, _| bar.set_position(done as u64))?;

@@ -77,14 +77,9 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     )?;
     let vehicle = vehicle_models::builtin::load(&sc.vehicle)?;
     super::contact_overrides::report_contact(&sc, &vehicle);
-    // indicatif draws only when stderr is a terminal and stays quiet otherwise.
-    let bar = indicatif::ProgressBar::new(0);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "simulating [{bar:40}] {percent:>3} % ({elapsed} elapsed, {eta} left)",
-        )
-        .expect("the progress template is valid")
-        .progress_chars("#>-"),
+    let bar = crate::progress_bar::progress_bar(
+        0,
+        "simulating [{bar:40}] {percent:>3} % ({elapsed} elapsed, {eta} left)",
     );
     let mut progress = |done: usize, total: usize| {
         bar.set_length(total as u64);

@@ -1,19 +1,15 @@
 //! The progress bar of the identification's solver passes (backward Riccati,
 //! forward and covariance passes, [`inverse::progress`]) on stderr, in the
-//! style of `simulate`'s bar; indicatif draws only when stderr is a terminal
+//! look of every railtwin bar ([`crate::progress_bar`]); indicatif draws only when stderr is a terminal
 //! and stays quiet otherwise.
 
 use std::sync::Arc;
 
 /// Runs `f` with the solver's passes shown on one bar, then clears it.
 pub fn with_solver_bar<T>(f: impl FnOnce() -> T) -> T {
-    let bar = indicatif::ProgressBar::new(0);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "identifying: {msg:15} [{bar:40}] {percent:>3} % ({elapsed} elapsed, {eta} left)",
-        )
-        .expect("the progress template is valid")
-        .progress_chars("#>-"),
+    let bar = crate::progress_bar::progress_bar(
+        0,
+        "identifying: {msg:15} [{bar:40}] {percent:>3} % ({elapsed} elapsed, {eta} left)",
     );
     let b = bar.clone();
     inverse::progress::set_reporter(Some(Arc::new(move |pass, done, total| {

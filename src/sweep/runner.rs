@@ -264,13 +264,9 @@ pub fn run_sweep(
         .num_threads(jobs)
         .build()
         .context("cannot start the worker threads")?;
-    let bar = indicatif::ProgressBar::new(todo.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "sweep [{bar:40}] {pos}/{len} runs, {msg} ({elapsed} elapsed, ETA {eta})",
-        )
-        .expect("the progress template is valid")
-        .progress_chars("#>-"),
+    let bar = crate::progress_bar::progress_bar(
+        todo.len() as u64,
+        "sweep [{bar:40}] {pos}/{len} runs, {msg} ({elapsed} elapsed, ETA {eta})",
     );
     bar.set_message("0 failed");
     let failed = std::sync::atomic::AtomicUsize::new(0);
