@@ -69,7 +69,8 @@ fn base_args(path: &str, dir: &Path) -> Result<Vec<String>, &'static str> {
         a
     };
     Ok(match path {
-        "simulate" => v(&["--duration-s", "0.02"], "sim"),
+        // --force: every accepted value is a run of its own into one folder.
+        "simulate" => v(&["--duration-s", "0.02", "--force"], "sim"),
         "critical-speed" => v(
             &[
                 "--vehicle",
@@ -135,7 +136,7 @@ fn base_args(path: &str, dir: &Path) -> Result<Vec<String>, &'static str> {
             a
         }
         "closed-loop" => {
-            let mut a = v(&[], "closed-loop");
+            let mut a = v(&["--force"], "closed-loop");
             a.extend(["--scenario".to_string(), d("short.toml")]);
             a
         }

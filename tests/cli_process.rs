@@ -123,3 +123,43 @@ fn sigint_and_sigterm_remove_the_unfinished_files_and_leave_the_folder_as_it_was
         );
     }
 }
+
+/// A folder holding the results of another run is refused before any work;
+/// the same run may be rewritten; `--force` replaces the other run's files.
+#[test]
+fn an_out_folder_of_another_run_is_refused_unless_forced() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let sim = |seed: &str, force: bool| {
+        let mut a = vec![
+            "simulate",
+            "--duration-s",
+            "0.05",
+            "--seed",
+            seed,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        if force {
+            a.push("--force");
+        }
+        common::railtwin(&a)
+    };
+    assert!(sim("1", false).status.success());
+    std::fs::write(out.join("summary.json"), "{}").unwrap();
+    assert!(sim("1", false).status.success(), "the same run again");
+    let o = sim("2", false);
+    assert!(!o.status.success());
+    let e = common::stderr(&o);
+    assert!(
+        e.contains("holds the results of another run") && e.contains("--force"),
+        "{e}"
+    );
+    assert!(out.join("summary.json").exists(), "nothing was touched");
+    let o = sim("2", true);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    assert!(
+        !out.join("summary.json").exists(),
+        "--force removed the old run's files"
+    );
+}

@@ -52,6 +52,10 @@ pub struct ClosedLoopArgs {
     /// Output folder [default: out/closed-loop, or out/ladder for the ladder].
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Replace the results of another run held in `--out` (without it, such a
+    /// folder is refused).
+    #[arg(long)]
+    pub force: bool,
     /// Print summary.json on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -134,6 +138,13 @@ pub fn run(a: ClosedLoopArgs) -> Result<()> {
         scenario.validate(&format!("{scenario_name} with the command-line overrides"))?;
     }
     let vehicle = vehicle_models::builtin::load(&scenario.vehicle)?;
+    let vehicle_sha256 = twin::provenance::VehicleParameters::of(&scenario.vehicle)?.sha256;
+    twin::provenance::claim_out_folder(
+        &out,
+        &twin::provenance::run_sha256(&scenario, &vehicle_sha256),
+        a.force,
+        "--out",
+    )?;
     super::contact_overrides::report_contact(&scenario, &vehicle);
     let s = ClosedLoopSettings {
         case,

@@ -46,6 +46,10 @@ pub struct SimulateArgs {
     /// Overrides of the scenario's `[contact]`.
     #[command(flatten)]
     pub contact: super::contact_overrides::ContactOverrideArgs,
+    /// Replace the results of another run held in `--out` (without it, such a
+    /// folder is refused).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Runs the command.
@@ -76,6 +80,13 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         a.max_memory_gb,
     )?;
     let vehicle = vehicle_models::builtin::load(&sc.vehicle)?;
+    let vehicle_sha256 = twin::provenance::VehicleParameters::of(&sc.vehicle)?.sha256;
+    twin::provenance::claim_out_folder(
+        &a.out,
+        &twin::provenance::run_sha256(&sc, &vehicle_sha256),
+        a.force,
+        "--out",
+    )?;
     super::contact_overrides::report_contact(&sc, &vehicle);
     let bar = crate::progress_bar::progress_bar(
         0,

@@ -148,3 +148,94 @@ mod tests {
         assert_ne!(run_sha256(&sc, &p.sha256), run_sha256(&other, &p.sha256));
     }
 }
+
+/// The files a run folder's results may consist of (simulate, identify,
+/// closed-loop, report): what `--force` removes before a new run.
+pub const RESULT_FILES: &[&str] = &[
+    "manifest.json",
+    "truth.csv",
+    "truth.parquet",
+    "sensors.csv",
+    "sensors.parquet",
+    "sensors_noisy.csv",
+    "identified.csv",
+    "reconstructed.csv",
+    "lcurve.csv",
+    "summary.json",
+    "report.html",
+];
+
+/// Makes `dir` ready for the results of the run `run_sha256`: a folder that
+/// holds the results of another run (its `manifest.json` names another
+/// `run_sha256`, or none) is refused, unless `force`, which removes the
+/// files of [`RESULT_FILES`] first. A folder of the same run is rewritten
+/// in place, file by file, atomically. `option` names the flag in errors.
+pub fn claim_out_folder(
+    dir: &std::path::Path,
+    run_sha256: &str,
+    force: bool,
+    option: &str,
+) -> Result<()> {
+    let manifest = dir.join("manifest.json");
+    if !manifest.is_file() {
+        return Ok(());
+    }
+    let held = std::fs::read_to_string(&manifest)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|j| {
+            j.get("run_sha256")
+                .and_then(|v| v.as_str())
+                .map(str::to_string)
+        });
+    if held.as_deref() == Some(run_sha256) {
+        return Ok(());
+    }
+    if !force {
+        bail!(
+            "{option} {}: holds the results of another run ({}; this run is {}): give an empty folder, or --force to replace them",
+            dir.display(),
+            held.as_deref()
+                .map_or("a manifest without run_sha256".to_string(), |h| format!(
+                    "run_sha256 {}",
+                    &h[..h.len().min(12)]
+                )),
+            &run_sha256[..run_sha256.len().min(12)]
+        );
+    }
+    for f in RESULT_FILES {
+        let p = dir.join(f);
+        if p.is_file() {
+            std::fs::remove_file(&p)
+                .with_context(|| format!("--force: cannot remove {}", p.display()))?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod folder_tests {
+    use super::*;
+
+    #[test]
+    fn a_folder_of_another_run_is_refused_unless_forced() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        claim_out_folder(d, "aaaa", false, "--out").unwrap();
+        std::fs::write(d.join("manifest.json"), r#"{"run_sha256": "aaaa"}"#).unwrap();
+        std::fs::write(d.join("summary.json"), "{}").unwrap();
+        std::fs::write(d.join("notes.txt"), "mine").unwrap();
+        claim_out_folder(d, "aaaa", false, "--out").unwrap();
+        let e = claim_out_folder(d, "bbbb", false, "--out").unwrap_err();
+        assert!(
+            e.to_string().contains("another run") && e.to_string().contains("--force"),
+            "{e}"
+        );
+        claim_out_folder(d, "bbbb", true, "--out").unwrap();
+        assert!(!d.join("manifest.json").exists() && !d.join("summary.json").exists());
+        assert!(
+            d.join("notes.txt").exists(),
+            "a file that is not a result stays"
+        );
+    }
+}
