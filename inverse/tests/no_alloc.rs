@@ -17,45 +17,12 @@
 //! without them (decided by build.rs for the building machine) the
 //! realistic-size tests are ignored, with that reason.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use inverse::*;
 use nalgebra::{DMatrix, DVector};
 
-struct Counting;
-
-thread_local! {
-    // counts only on the thread that set ACTIVE (the test harness's other
-    // threads allocate at unpredictable times)
-    static ACTIVE: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-fn bump() {
-    let _ = ACTIVE.try_with(|a| {
-        if a.get() {
-            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-        }
-    });
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, s: usize) -> *mut u8 {
-        bump();
-        unsafe { System.realloc(p, l, s) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "../../test-support/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::{ACTIVE, COUNT};
 
 fn problem(n: usize, diff: bool) -> Problem {
     // free mass–spring–mass, force on mass 1, both accelerations measured

@@ -439,6 +439,21 @@ impl Scenario {
             );
         }
         let t = &self.track;
+        // The sample spacing of a synthetic or measured track record.
+        let check_dx = || -> SimResult<()> {
+            if let Some(dx) = t.dx_m {
+                pos("track.dx_m", dx)?;
+                at_least(
+                    src,
+                    "track.dx_m",
+                    dx,
+                    limits::MIN_DX_M,
+                    "m",
+                    "finer than any track record",
+                )?;
+            }
+            Ok(())
+        };
         match t.kind.as_str() {
             "perfect" => {}
             "synthetic" => {
@@ -457,34 +472,14 @@ impl Scenario {
                     "(λ_max/λ_min)",
                     "wider than any track spectrum",
                 )?;
-                if let Some(dx) = t.dx_m {
-                    pos("track.dx_m", dx)?;
-                    at_least(
-                        src,
-                        "track.dx_m",
-                        dx,
-                        limits::MIN_DX_M,
-                        "m",
-                        "finer than any track record",
-                    )?;
-                }
+                check_dx()?;
                 self.check_synthesis_work(src, band)?;
             }
             "measured" => {
                 if t.file.is_none() {
                     return bad("track.file", "a measured track needs a CSV file".into());
                 }
-                if let Some(dx) = t.dx_m {
-                    pos("track.dx_m", dx)?;
-                    at_least(
-                        src,
-                        "track.dx_m",
-                        dx,
-                        limits::MIN_DX_M,
-                        "m",
-                        "finer than any track record",
-                    )?;
-                }
+                check_dx()?;
             }
             k => {
                 return bad(

@@ -4,46 +4,13 @@
 //! buffers) make no heap allocation on the stepping thread, and the rows
 //! handed over equal those [`Recorder::push`] keeps in memory.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use sim::output::{Recorder, RowSink};
 use sim::run::Simulation;
 use sim::scenario::Scenario;
 
-struct Counting;
-
-thread_local! {
-    // counts only on the thread that set ACTIVE (the test harness's other
-    // threads allocate at unpredictable times)
-    static ACTIVE: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-fn bump() {
-    let _ = ACTIVE.try_with(|a| {
-        if a.get() {
-            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-        }
-    });
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, s: usize) -> *mut u8 {
-        bump();
-        unsafe { System.realloc(p, l, s) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "../../test-support/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::{ACTIVE, COUNT};
 
 /// Keeps the sum of the rows' values and their count (allocation-free).
 #[derive(Default)]
