@@ -206,36 +206,37 @@ fn every_numeric_option_takes_extreme_values_cleanly_and_quickly() {
     let mut all = Vec::new();
     leaves(&root, &mut Vec::new(), &mut all);
     let tmp = tempfile::tempdir().expect("temp dir");
-    let made = Command::new(env!("CARGO_BIN_EXE_railtwin"))
-        .args([
+    let make = |args: &[&str], out: &str| {
+        let made = Command::new(env!("CARGO_BIN_EXE_railtwin"))
+            .args(args)
+            .arg("--out")
+            .arg(tmp.path().join(out))
+            .output()
+            .expect("the binary runs");
+        assert!(
+            made.status.success(),
+            "{}",
+            String::from_utf8_lossy(&made.stderr)
+        );
+    };
+    make(
+        &[
             "track",
             "generate",
             "--spectrum",
             "china-hsr",
             "--length-m",
             "200",
-        ])
-        .args(["--dx-m", "0.25", "--seed", "1", "--out"])
-        .arg(tmp.path().join("track.csv"))
-        .output()
-        .expect("the binary runs");
-    assert!(
-        made.status.success(),
-        "{}",
-        String::from_utf8_lossy(&made.stderr)
+            "--dx-m",
+            "0.25",
+            "--seed",
+            "1",
+        ],
+        "track.csv",
     );
     // A 0.2 s run folder for identify, a 0.2 s scenario for closed-loop, a
     // one-run sweep of 0.2 s.
-    let made = Command::new(env!("CARGO_BIN_EXE_railtwin"))
-        .args(["simulate", "--duration-s", "0.2", "--out"])
-        .arg(tmp.path().join("run"))
-        .output()
-        .expect("the binary runs");
-    assert!(
-        made.status.success(),
-        "{}",
-        String::from_utf8_lossy(&made.stderr)
-    );
+    make(&["simulate", "--duration-s", "0.2"], "run");
     let short =
         sim::scenario::DEFAULT_SCENARIO.replacen("duration_s = 10.0", "duration_s = 0.2", 1);
     assert_ne!(short, sim::scenario::DEFAULT_SCENARIO);

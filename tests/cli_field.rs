@@ -173,20 +173,26 @@ fn a_field_form_record_identifies_the_wheelset_forces_of_the_original_sensors() 
         "1e3",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
+    // identify --data/--channels of the field form into `out`, with `extra`
+    let from_field = |out: &Path, extra: &[&str]| {
+        let (data, channels) = (field.join("field.csv"), field.join("channels.toml"));
+        let mut args = vec![
+            "identify",
+            "--data",
+            data.to_str().unwrap(),
+            "--channels",
+            channels.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--lambda",
+            "1e3",
+        ];
+        args.extend_from_slice(extra);
+        railtwin(&args)
+    };
     let out = field.join("id");
-    let o = railtwin(&[
-        "identify",
-        "--data",
-        field.join("field.csv").to_str().unwrap(),
-        "--channels",
-        field.join("channels.toml").to_str().unwrap(),
-        "--truth",
-        run.join("truth.csv").to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--lambda",
-        "1e3",
-    ]);
+    let truth_arg = run.join("truth.csv");
+    let o = from_field(&out, &["--truth", truth_arg.to_str().unwrap()]);
     let err = stderr(&o);
     assert!(o.status.success(), "{err}");
     // the spike was found and said so
@@ -220,18 +226,7 @@ fn a_field_form_record_identifies_the_wheelset_forces_of_the_original_sensors() 
     assert!(jitter > 0.5e-6 && jitter < 2e-6, "jitter {jitter}");
     // --strict turns the spike warning into an error before any result.
     let strict = field.join("id-strict");
-    let o = railtwin(&[
-        "identify",
-        "--data",
-        field.join("field.csv").to_str().unwrap(),
-        "--channels",
-        field.join("channels.toml").to_str().unwrap(),
-        "--out",
-        strict.to_str().unwrap(),
-        "--lambda",
-        "1e3",
-        "--strict",
-    ]);
+    let o = from_field(&strict, &["--strict"]);
     let err = stderr(&o);
     assert!(!o.status.success(), "--strict passed: {err}");
     assert!(

@@ -138,13 +138,8 @@ pub fn run(a: ClosedLoopArgs) -> Result<()> {
         scenario.validate(&format!("{scenario_name} with the command-line overrides"))?;
     }
     let vehicle = vehicle_models::builtin::load(&scenario.vehicle)?;
-    let vehicle_sha256 = twin::provenance::VehicleParameters::of(&scenario.vehicle)?.sha256;
-    twin::provenance::claim_out_folder(
-        &out,
-        &twin::provenance::run_sha256(&scenario, &vehicle_sha256),
-        a.force,
-        "--out",
-    )?;
+    let (run_sha256, _) = twin::provenance::run_identity(&scenario)?;
+    twin::provenance::claim_out_folder(&out, &run_sha256, a.force, "--out")?;
     super::contact_overrides::report_contact(&scenario, &vehicle);
     let s = ClosedLoopSettings {
         case,

@@ -505,7 +505,8 @@ pub fn run(a: CriticalSpeedArgs) -> Result<()> {
             let name = contact_scenario(&a)?.0.vehicle;
             let lin = linear(&a);
             let non = nonlinear(&a);
-            let top = Range::of(&a).from_kmh.max(Range::of(&a).to_kmh);
+            let range = Range::of(&a);
+            let top = range.from_kmh.max(range.to_kmh);
             let show = |r: &Result<Option<f64>>| match r {
                 Ok(Some(v)) => format!("{:.1} km/h", v * 3.6),
                 Ok(None) => format!("above {top:.1} km/h"),

@@ -80,13 +80,8 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         a.max_memory_gb,
     )?;
     let vehicle = vehicle_models::builtin::load(&sc.vehicle)?;
-    let vehicle_sha256 = twin::provenance::VehicleParameters::of(&sc.vehicle)?.sha256;
-    twin::provenance::claim_out_folder(
-        &a.out,
-        &twin::provenance::run_sha256(&sc, &vehicle_sha256),
-        a.force,
-        "--out",
-    )?;
+    let (run_sha256, _) = twin::provenance::run_identity(&sc)?;
+    twin::provenance::claim_out_folder(&a.out, &run_sha256, a.force, "--out")?;
     super::contact_overrides::report_contact(&sc, &vehicle);
     let bar = crate::progress_bar::progress_bar(
         0,

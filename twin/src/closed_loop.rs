@@ -309,10 +309,10 @@ pub fn run_in_memory(s: &ClosedLoopSettings) -> Result<ClosedLoopOutcome> {
             .collect::<serde_json::Map<_, _>>()
     });
     let lambda_choice = lambda_choice_name(&id, &settings.lambda);
-    let vehicle_sha256 = crate::provenance::VehicleParameters::of(&s.scenario.vehicle)?.sha256;
+    let (run_sha256, vehicle_sha256) = crate::provenance::run_identity(&s.scenario)?;
     let mut summary = serde_json::json!({
         "railtwin_version": env!("CARGO_PKG_VERSION"),
-        "run_sha256": crate::provenance::run_sha256(&s.scenario, &vehicle_sha256),
+        "run_sha256": run_sha256,
         "vehicle_sha256": vehicle_sha256,
         "case": s.case.name(),
         "scenario_name": s.scenario_name,

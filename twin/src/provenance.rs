@@ -106,6 +106,13 @@ pub fn manifest_entries(sc: &Scenario) -> Result<Vec<(&'static str, serde_json::
     ])
 }
 
+/// The identity of a run of `sc` and the hash of its vehicle text, reading
+/// the vehicle as [`VehicleParameters::of`] does.
+pub fn run_identity(sc: &Scenario) -> Result<(String, String)> {
+    let vehicle = VehicleParameters::of(&sc.vehicle)?.sha256;
+    Ok((run_sha256(sc, &vehicle), vehicle))
+}
+
 /// The identity of a run of `sc` with a vehicle text of hash `vehicle_sha256`.
 pub fn run_sha256(sc: &Scenario, vehicle_sha256: &str) -> String {
     let mut text = sc.to_json().to_string();

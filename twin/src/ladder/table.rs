@@ -33,16 +33,7 @@ pub fn group_mean(
     band: &str,
     kind: ChannelKind,
 ) -> Option<f64> {
-    let v: Vec<f64> = rows
-        .iter()
-        .filter(|r| {
-            r.rung == rung
-                && r.method == method
-                && r.band == band
-                && ChannelKind::of(&r.channel) == Some(kind)
-        })
-        .map(|r| r.gamma)
-        .collect();
+    let v: Vec<f64> = group_gammas(rows, rung, method, band, kind).collect();
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 
@@ -54,15 +45,25 @@ pub fn group_min(
     band: &str,
     kind: ChannelKind,
 ) -> Option<f64> {
+    group_gammas(rows, rung, method, band, kind).reduce(f64::min)
+}
+
+/// γ of every channel of a group on a rung × method × band.
+fn group_gammas<'a>(
+    rows: &'a [&LadderRow],
+    rung: Rung,
+    method: MethodName,
+    band: &'a str,
+    kind: ChannelKind,
+) -> impl Iterator<Item = f64> + 'a {
     rows.iter()
-        .filter(|r| {
+        .filter(move |r| {
             r.rung == rung
                 && r.method == method
                 && r.band == band
                 && ChannelKind::of(&r.channel) == Some(kind)
         })
         .map(|r| r.gamma)
-        .reduce(f64::min)
 }
 
 /// Writes `ladder.csv` atomically.
